@@ -1,0 +1,147 @@
+"""The ``adaptive-audit`` command line.
+
+Bad input (an unknown parameter, a value out of range, an unwritable path) is
+reported as one line on stderr with exit status 2 and no traceback; a diverged
+simulation is a result, reported in the output with exit status 0.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import NoReturn
+
+from adaptive_audit import __version__
+from adaptive_audit.configuration import Configuration, Scenario, parse_assignments
+
+__all__ = ["main", "UsageError"]
+
+PLOT_SUFFIXES = (".png", ".pdf", ".svg")
+
+
+class UsageError(ValueError):
+    """A command-line value that is not allowed; printed as one line, exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:
+        raise UsageError(f"{self.prog}: {message}")
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="adaptive-audit",
+                     description="Simulate and audit the Chapter 18, Lesson 5 adaptive "
+                                 "control experiments.")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND",
+                                     parser_class=_Parser)
+
+    def add_settings(sub: argparse.ArgumentParser) -> None:
+        sub.add_argument("--set", dest="assignments", action="append", default=[],
+                         metavar="NAME=VALUE",
+                         help="change one configuration value (repeatable); names: "
+                              + ", ".join(Configuration.names()))
+
+    sim = commands.add_parser("simulate", help="simulate one scenario and print its RMS error")
+    sim.add_argument("--scenario", required=True, choices=[s.value for s in Scenario])
+    add_settings(sim)
+    sim.add_argument("--json", action="store_true", help="print one JSON object instead")
+    sim.add_argument("--csv", type=Path, metavar="PATH", help="write the trajectory as CSV")
+    sim.add_argument("--plot", type=Path, metavar="PATH",
+                     help="write tracking and estimates as a figure (.png, .pdf or .svg)")
+
+    case = commands.add_parser("case-study",
+                               help="run both scenarios and write CSV, JSON and figures")
+    add_settings(case)
+    case.add_argument("--out", type=Path, default=Path("report/build"), metavar="DIR",
+                      help="output directory (default: report/build)")
+    return parser
+
+
+def _check_writable_file(path: Path, option: str, suffixes: Sequence[str] = ()) -> None:
+    if suffixes and path.suffix.lower() not in suffixes:
+        raise UsageError(f"{option} {path}: the file name must end in "
+                         f"{', '.join(suffixes)}.")
+    if path.is_dir():
+        raise UsageError(f"{option} {path}: is a directory; give a file path.")
+    parent = path.parent if str(path.parent) else Path(".")
+    if not parent.is_dir():
+        raise UsageError(f"{option} {path}: directory {parent} does not exist.")
+    if not os.access(parent, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
+        raise UsageError(f"{option} {path}: not writable.")
+
+
+def _check_writable_directory(path: Path, option: str) -> None:
+    existing = path
+    while not existing.exists():
+        existing = existing.parent
+    if not existing.is_dir():
+        raise UsageError(f"{option} {path}: {existing} is not a directory.")
+    if not os.access(existing, os.W_OK):
+        raise UsageError(f"{option} {path}: {existing} is not writable.")
+
+
+def _simulate(args: argparse.Namespace) -> int:
+    from adaptive_audit.experiments import summarize
+    from adaptive_audit.export import trajectory_table, write_csv
+    from adaptive_audit.simulate import simulate
+
+    config = parse_assignments(args.assignments)
+    for path, option, suffixes in ((args.csv, "--csv", ()),
+                                   (args.plot, "--plot", PLOT_SUFFIXES)):
+        if path is not None:
+            _check_writable_file(path, option, suffixes)
+    trajectory = simulate(config, args.scenario)
+    summary = summarize(trajectory)
+    if args.csv is not None:
+        write_csv(args.csv, *trajectory_table(trajectory))
+    if args.plot is not None:
+        from adaptive_audit import plotting
+
+        fig, axes = plotting.figure(2, 1, size=(8.0, 6.5))
+        plotting.plot_trajectories([trajectory], axes)
+        plotting.save_figure(fig, args.plot)
+    if args.json:
+        print(json.dumps(summary.as_dict(), indent=2, allow_nan=False))
+    else:
+        print(summary.describe())
+    return 0
+
+
+def _case_study(args: argparse.Namespace) -> int:
+    from adaptive_audit.experiments import run_case_study, write_case_study
+
+    config = parse_assignments(args.assignments)
+    _check_writable_directory(args.out, "--out")
+    case = run_case_study(config)
+    paths = write_case_study(case, args.out)
+    print(case.describe())
+    for role, path in paths.items():
+        print(f"wrote {role}: {path}")
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; return the exit status."""
+    parser = _parser()
+    try:
+        args = parser.parse_args(argv)
+        handler = {"simulate": _simulate, "case-study": _case_study}[args.command]
+        return handler(args)
+    except ValueError as error:
+        message = str(error)
+        prefix = "" if message.startswith("adaptive-audit") else "adaptive-audit: error: "
+        print(prefix + message.replace("\n", " "), file=sys.stderr)
+        return 2
+    except OSError as error:
+        where = f": {error.filename}" if error.filename else ""
+        print(f"adaptive-audit: error: {error.strerror or error}{where}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,101 @@
+"""Writing results to files: CSV tables, JSON summaries, and atomic replacement.
+
+Every writer here builds the whole file in memory (or in a temporary file beside
+the target) and then renames it into place, so an interrupted or failed write
+never leaves a half-written file where a good one was.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from adaptive_audit.simulate import Trajectory
+
+__all__ = [
+    "TRAJECTORY_COLUMNS",
+    "CASE_STUDY_COLUMNS",
+    "trajectory_table",
+    "case_study_table",
+    "write_csv",
+    "write_json",
+    "write_text_atomically",
+    "write_atomically",
+]
+
+#: Columns of one trajectory's CSV.
+TRAJECTORY_COLUMNS = ("time", "reference", "x", "z", "theta1_hat", "theta2_hat",
+                      "commanded_input", "error", "residual", "lyapunov")
+
+#: Columns of the case-study CSV: the lesson's schema (Section 12), shared by the ports.
+CASE_STUDY_COLUMNS = ("time", "reference", "x_matched", "x_hidden",
+                      "theta1_hat_matched", "theta2_hat_matched",
+                      "theta1_hat_hidden", "theta2_hat_hidden",
+                      "commanded_input_matched", "commanded_input_hidden")
+
+
+def trajectory_table(trajectory: Trajectory) -> tuple[tuple[str, ...], np.ndarray]:
+    """Return the column names and a ``(n, 10)`` array of one trajectory."""
+    t = trajectory
+    data = np.column_stack([t.time, t.reference, t.x, t.z, t.theta_hat[:, 0],
+                            t.theta_hat[:, 1], t.commanded_input, t.error, t.residual,
+                            t.lyapunov])
+    return TRAJECTORY_COLUMNS, data
+
+
+def case_study_table(matched: Trajectory, hidden: Trajectory
+                     ) -> tuple[tuple[str, ...], np.ndarray]:
+    """Return the lesson's combined table of both scenarios on their common grid."""
+    if matched.time.shape != hidden.time.shape or not np.array_equal(matched.time, hidden.time):
+        raise ValueError("the matched and hidden trajectories must share one time grid.")
+    data = np.column_stack([matched.time, matched.reference, matched.x, hidden.x,
+                            matched.theta_hat[:, 0], matched.theta_hat[:, 1],
+                            hidden.theta_hat[:, 0], hidden.theta_hat[:, 1],
+                            matched.commanded_input, hidden.commanded_input])
+    return CASE_STUDY_COLUMNS, data
+
+
+def write_csv(path: str | Path, columns: Sequence[str], data: np.ndarray) -> Path:
+    """Write ``data`` under a header of ``columns``; floats with 17 significant digits."""
+    def emit(stream: Any) -> None:
+        stream.write(",".join(columns) + "\n")
+        np.savetxt(stream, data, delimiter=",", fmt="%.17g")
+
+    return write_atomically(path, emit)
+
+
+def write_json(path: str | Path, payload: Any) -> Path:
+    """Write ``payload`` as indented JSON (no NaN: use ``None`` for missing values)."""
+    return write_text_atomically(path, json.dumps(payload, indent=2, allow_nan=False) + "\n")
+
+
+def write_text_atomically(path: str | Path, text: str) -> Path:
+    """Replace ``path`` with ``text`` in one rename."""
+    return write_atomically(path, lambda stream: stream.write(text))
+
+
+def write_atomically(path: str | Path, emit: Callable[[Any], Any], *, binary: bool = False
+                     ) -> Path:
+    """Call ``emit(stream)`` on a temporary file beside ``path``, then rename it into place.
+
+    If ``emit`` raises, the temporary file is removed and ``path`` is untouched.
+    """
+    target = Path(path)
+    handle, temporary = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.",
+                                         suffix=".tmp")
+    try:
+        mode = "wb" if binary else "w"
+        with os.fdopen(handle, mode, **({} if binary else {"encoding": "utf-8",
+                                                           "newline": ""})) as stream:
+            emit(stream)
+        os.replace(temporary, target)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
+    return target

@@ -1,0 +1,91 @@
+"""The plant family, the reference and the disturbance (Sections 4 and 11).
+
+Every function here is a pure function of numpy arrays, so that the same code
+evaluates one trajectory, a batch of configurations, or (for the basis) a sympy
+symbol.  The plant is the lesson's scalar control-affine model
+
+    x' = theta^T phi(x) + v + d(t),
+
+where the applied input ``v`` is either the command itself (matched) or the state
+``z`` of a hidden actuator ``tau z' = -z + u_c`` (Section 11).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "BASIS_FUNCTIONS",
+    "regressor",
+    "reference_signal",
+    "disturbance_signal",
+    "plant_rate",
+    "actuator_rate",
+]
+
+# Each basis function takes the math module to use (numpy or sympy) and the state,
+# so that the simulation and the symbolic checks evaluate one definition.
+BASIS_FUNCTIONS: dict[str, Callable[[Any, Any], Any]] = {
+    "1": lambda m, x: x * 0 + 1,
+    "x": lambda m, x: x,
+    "x^2": lambda m, x: x**2,
+    "x^3": lambda m, x: x**3,
+    "x|x|": lambda m, x: x * abs(x),
+    "sin(x)": lambda m, x: m.sin(x),
+    "cos(x)": lambda m, x: m.cos(x),
+    "tanh(x)": lambda m, x: m.tanh(x),
+}
+
+
+def regressor(basis: tuple[str, ...], x: Any, module: Any = np) -> list[Any]:
+    """Evaluate the regressor ``phi(x)`` (Section 4).
+
+    Parameters
+    ----------
+    basis : tuple of str
+        Names from :data:`BASIS_FUNCTIONS`.
+    x : array_like or sympy expression
+        Plant state.
+    module : module, optional
+        ``numpy`` (default) or ``sympy``.
+
+    Returns
+    -------
+    list
+        One entry per basis function, each shaped like ``x``.
+
+    Examples
+    --------
+    >>> regressor(("x", "x^3"), 2.0)
+    [2.0, 8.0]
+    """
+    return [BASIS_FUNCTIONS[name](module, x) for name in basis]
+
+
+def reference_signal(t: Any, amplitude: Any, frequency: Any) -> tuple[Any, Any]:
+    """Return ``r(t) = A sin(omega t)`` and its exact derivative ``A omega cos(omega t)``.
+
+    With the lesson's ``A = 0.6`` and ``omega = 0.5`` rad/s this is
+    ``(0.6 sin 0.5t, 0.3 cos 0.5t)`` (Section 12).
+    """
+    phase = frequency * t
+    return amplitude * np.sin(phase), amplitude * frequency * np.cos(phase)
+
+
+def disturbance_signal(t: Any, amplitude: Any, frequency: Any) -> Any:
+    """Return ``d(t) = A_d sin(omega_d t)`` (lesson: ``0.08 sin 4t``)."""
+    return amplitude * np.sin(frequency * t)
+
+
+def plant_rate(theta: tuple[Any, Any], phi: list[Any], applied_input: Any,
+               disturbance: Any) -> Any:
+    """Return ``x' = theta^T phi(x) + v + d`` for applied input ``v`` (Section 11)."""
+    return theta[0] * phi[0] + theta[1] * phi[1] + applied_input + disturbance
+
+
+def actuator_rate(z: Any, command: Any, time_constant: Any) -> Any:
+    """Return ``z' = (-z + u_c) / tau``, the hidden first-order actuator (Section 11)."""
+    return (command - z) / time_constant

@@ -1,0 +1,145 @@
+"""End-to-end tests of the ``adaptive-audit`` command line."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import subprocess
+import sys
+
+import pytest
+
+from adaptive_audit import Configuration
+from adaptive_audit.cli import main
+
+COMMAND = [sys.executable, "-m", "adaptive_audit"]
+
+
+def run(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([*COMMAND, *args], capture_output=True, text=True, timeout=120)
+
+
+@pytest.mark.parametrize(("scenario", "line"), [
+    ("matched", "Matched-model RMS error: 0.038922"),
+    ("hidden", "Hidden-actuator RMS error: 0.045067"),
+])
+def test_plain_output_prints_like_the_lesson(scenario, line):
+    result = run("simulate", "--scenario", scenario)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == line
+
+
+def test_json_contract():
+    result = run("simulate", "--scenario", "hidden", "--json", "--set", "gamma1=6")
+    assert result.returncode == 0, result.stderr
+    payload = json.loads(result.stdout)
+    assert payload["scenario"] == "hidden"
+    assert set(payload["parameters"]) == set(Configuration.names())
+    assert payload["parameters"]["gamma1"] == 6.0
+    assert payload["parameters"]["disturbance_amplitude"] == 0.08
+    assert isinstance(payload["rms_error"], float) and payload["rms_error"] > 0
+    assert len(payload["theta_hat_final"]) == 2
+    assert payload["diverged"] is False and payload["divergence_time"] is None
+
+
+def test_json_reports_divergence_as_a_result():
+    result = run("simulate", "--scenario", "matched", "--json", "--set", "theta2=1",
+                 "--set", "gamma1=0", "--set", "gamma2=0", "--set", "reference_amplitude=0",
+                 "--set", "x0=2", "--set", "final_time=1")
+    assert result.returncode == 0, result.stderr
+    payload = json.loads(result.stdout)
+    assert payload["diverged"] is True
+    # x' = x^3 - 2.2x from x0 = 2 reaches 25 at ln(...)/(2 a) (closed form, test_simulate).
+    a = 2.2
+    expected = math.log((1 / 625 - 1 / a) / (0.25 - 1 / a)) / (2 * a)
+    assert payload["divergence_time"] == pytest.approx(expected, abs=1e-8)
+    assert all(math.isfinite(v) for v in payload["theta_hat_final"])
+
+
+def test_csv_and_plot_outputs(tmp_path):
+    csv_path, plot_path = tmp_path / "run.csv", tmp_path / "run.png"
+    result = run("simulate", "--scenario", "matched", "--set", "final_time=2",
+                 "--csv", str(csv_path), "--plot", str(plot_path))
+    assert result.returncode == 0, result.stderr
+    rows = list(csv.DictReader(csv_path.open()))
+    assert len(rows) == 2001
+    assert float(rows[0]["x"]) == 0.25 and float(rows[-1]["time"]) == 2.0
+    assert plot_path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert not list(tmp_path.glob(".*.tmp"))
+
+
+def test_case_study_writes_its_files(tmp_path):
+    out = tmp_path / "build"
+    result = run("case-study", "--out", str(out), "--set", "final_time=3")
+    assert result.returncode == 0, result.stderr
+    names = {p.name for p in out.iterdir()}
+    assert names == {"case_study.csv", "case_study.json", "tracking.png", "estimates.png",
+                     "residual.png"}
+    summary = json.loads((out / "case_study.json").read_text())
+    assert summary["hidden"]["parameters"]["final_time"] == 3.0
+
+
+BAD_INPUTS = [
+    (["--set", "tau=0.1"], "unknown parameter `tau`"),
+    (["--set", "gamma1=fast"], "`gamma1` must be a number; got 'fast'"),
+    (["--set", "gamma1=nan"], "`gamma1` must be finite"),
+    (["--set", "theta1=inf"], "`theta1` must be finite"),
+    (["--set", "actuator_time_constant=0"], "`actuator_time_constant` must be positive"),
+    (["--set", "actuator_time_constant=-0.2"], "`actuator_time_constant` must be positive"),
+    (["--set", "feedback_gain=-3"], "`feedback_gain` must be positive"),
+    (["--set", "gamma2=-1"], "`gamma2` must be >= 0"),
+    (["--set", "final_time=0"], "`final_time` must be positive"),
+    (["--set", "dt=0"], "`dt` must be positive"),
+    (["--set", "dt=-0.01"], "`dt` must be positive"),
+    (["--set", "dt=50"], "`dt` must not exceed `final_time`"),
+    (["--set", "gamma1"], "`gamma1` is not an assignment"),
+    (["--csv", "/nonexistent-dir/run.csv"], "directory /nonexistent-dir does not exist"),
+    (["--plot", "/nonexistent-dir/run.png"], "directory /nonexistent-dir does not exist"),
+    (["--plot", "run.gif"], "the file name must end in .png, .pdf, .svg"),
+    (["--csv", "."], "is a directory"),
+]
+
+
+@pytest.mark.parametrize(("extra", "message"), BAD_INPUTS)
+def test_bad_input_is_one_line_exit_2(capsys, extra, message):
+    status = main(["simulate", "--scenario", "matched", *extra])
+    captured = capsys.readouterr()
+    assert status == 2
+    assert captured.out == ""
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], captured.err
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (["simulate", "--scenario", "linear"], "invalid choice: 'linear'"),
+    (["simulate"], "the following arguments are required: --scenario"),
+    (["frobnicate"], "invalid choice: 'frobnicate'"),
+])
+def test_argument_errors_are_one_line_exit_2(capsys, args, message):
+    assert main(args) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0]
+
+
+def test_console_script_bad_input_has_no_traceback():
+    result = run("simulate", "--scenario", "hidden", "--set", "actuator_time_constant=-1")
+    assert result.returncode == 2
+    assert "Traceback" not in result.stderr
+    assert result.stderr.strip() == (
+        "adaptive-audit: error: `actuator_time_constant` must be positive (seconds); got -1.0.")
+
+
+def test_failed_write_keeps_previous_file(tmp_path, monkeypatch):
+    path = tmp_path / "run.csv"
+    path.write_text("previous good content\n")
+
+    def broken(*args, **kwargs):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr("numpy.savetxt", broken)
+    status = main(["simulate", "--scenario", "matched", "--set", "final_time=0.5",
+                   "--csv", str(path)])
+    assert status == 2
+    assert path.read_text() == "previous good content\n"
+    assert not list(tmp_path.glob(".*.tmp"))

@@ -1,0 +1,224 @@
+"""Tests of adaptive_audit.simulate against independent references.
+
+Expected values come from the lesson's printed figures, an independent RK4
+(tests/reference_rk4.py), closed-form solutions, and the Lyapunov algebra of
+Sections 4 and 5 evaluated in the test itself.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import simpson
+
+from adaptive_audit import (
+    Configuration,
+    Scenario,
+    rms_tracking_error,
+    simulate,
+    simulate_batch,
+    time_grid,
+)
+from reference_rk4 import lesson_rk4
+
+
+@pytest.fixture(scope="module")
+def default_runs():
+    return {s: simulate(Configuration(), s) for s in Scenario}
+
+
+@pytest.fixture(scope="module")
+def rk4_runs():
+    return {Scenario.MATCHED: lesson_rk4(hidden=False), Scenario.HIDDEN: lesson_rk4(hidden=True)}
+
+
+# -- the lesson's printed figures -------------------------------------------------------
+@pytest.mark.parametrize(("scenario", "printed"), [(Scenario.MATCHED, "0.038922"),
+                                                   (Scenario.HIDDEN, "0.045067")])
+def test_rms_reproduces_lesson_figures(default_runs, scenario, printed):
+    assert f"{rms_tracking_error(default_runs[scenario]):.6f}" == printed
+
+
+# -- agreement with an independent fixed-step RK4 ---------------------------------------------
+@pytest.mark.parametrize("scenario", list(Scenario))
+def test_trajectory_matches_independent_rk4(default_runs, rk4_runs, scenario):
+    ours, ref = default_runs[scenario], rk4_runs[scenario]
+    np.testing.assert_allclose(ours.time, ref["time"], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(ours.reference, ref["r"], rtol=0, atol=1e-12)
+    # RK4 at dt = 1e-3 is accurate to ~1e-12 here, and solve_ivp runs at rtol 1e-10.
+    for ours_signal, key in ((ours.x, "x"), (ours.z, "z"), (ours.theta_hat[:, 0], "a"),
+                             (ours.theta_hat[:, 1], "b"), (ours.commanded_input, "u")):
+        np.testing.assert_allclose(ours_signal, ref[key], rtol=0, atol=1e-8, err_msg=key)
+
+
+def test_time_grid_follows_lesson_definition():
+    grid = time_grid(Configuration(dt=0.003, final_time=1.0))
+    assert grid.size == round(1.0 / 0.003) + 1 == 334
+    assert grid[0] == 0.0 and grid[-1] == 1.0
+
+
+def test_matched_plant_has_no_residual(default_runs):
+    assert np.all(default_runs[Scenario.MATCHED].z == 0.0)
+    np.testing.assert_allclose(default_runs[Scenario.MATCHED].residual, 0.0, atol=1e-15)
+
+
+def test_hidden_residual_is_actuator_lag_plus_disturbance(default_runs):
+    run = default_runs[Scenario.HIDDEN]
+    t = run.time
+    # Problem 5: Delta = z - u_c + d, with u_c written out from the lesson's law.
+    u_c = (-run.theta_hat[:, 0] * run.x - run.theta_hat[:, 1] * run.x**3
+           + 0.3 * np.cos(0.5 * t) - 3.0 * (run.x - 0.6 * np.sin(0.5 * t)))
+    expected = run.z - u_c + 0.08 * np.sin(4.0 * t)
+    np.testing.assert_allclose(run.residual, expected, atol=1e-12)
+    # At t = 0 the actuator rests while u_c(0) = 0.3 - 3 * 0.25 = -0.45.
+    assert run.residual[0] == pytest.approx(0.45, abs=1e-12)
+
+
+# -- the Lyapunov identity of Section 4 and how it breaks ----------------------------------------
+def _cross_check_v(run):
+    """V written out from its definition, independently of Trajectory.lyapunov."""
+    cfg = run.config
+    e = run.x - cfg.reference_amplitude * np.sin(cfg.reference_frequency * run.time)
+    tilde = np.array(run.config.theta) - run.theta_hat
+    return 0.5 * e**2 + 0.5 * tilde[:, 0] ** 2 / run.config.gamma1 \
+        + 0.5 * tilde[:, 1] ** 2 / run.config.gamma2
+
+
+def test_lyapunov_identity_matched(default_runs):
+    run = default_runs[Scenario.MATCHED]
+    v = run.lyapunov
+    np.testing.assert_allclose(v, _cross_check_v(run), rtol=1e-12)
+    assert np.all(np.diff(v) <= 1e-10), "V must be non-increasing along the matched loop"
+    dissipated = simpson(3.0 * run.error**2, x=run.time)
+    assert v[0] - v[-1] == pytest.approx(dissipated, rel=1e-6)
+
+
+def test_lyapunov_identity_hidden_fails_by_residual_work(default_runs):
+    run = default_runs[Scenario.HIDDEN]
+    v = run.lyapunov
+    e = run.error
+    dissipated = simpson(3.0 * e**2, x=run.time)
+    residual_work = simpson(e * run.residual, x=run.time)
+    # Section 5: V' = -k e^2 + e Delta, so V(T) - V(0) = -int k e^2 + int e Delta.
+    assert v[-1] - v[0] == pytest.approx(-dissipated + residual_work, abs=1e-7)
+    # and the mismatch is far from negligible: the nominal identity is broken.
+    assert abs((v[0] - v[-1]) - dissipated) > 1e3 * 1e-7
+
+
+def test_lyapunov_identity_with_leakage():
+    sigma = 0.2
+    run = simulate(Configuration(leakage=sigma), "matched")
+    g = np.array([4.0, 1.5])
+    tilde = np.array(run.config.theta) - run.theta_hat
+    # V' = -k e^2 + sigma sum(theta_tilde_i theta_hat_i / gamma_i), derived by hand.
+    leak_term = sigma * np.sum(tilde * run.theta_hat / g, axis=1)
+    v = run.lyapunov
+    expected = -simpson(3.0 * run.error**2, x=run.time) + simpson(leak_term, x=run.time)
+    assert v[-1] - v[0] == pytest.approx(expected, abs=1e-7)
+    assert abs(simpson(leak_term, x=run.time)) > 1e-3
+
+
+# -- divergence ---------------------------------------------------------------------------------
+def _escape_config(**changes):
+    # No adaptation, r = 0, theta2 = +1: x' = x^3 - 2.2 x, which escapes from x0 = 2.
+    base = dict(theta2=1.0, gamma1=0.0, gamma2=0.0, reference_amplitude=0.0, x0=2.0,
+                final_time=1.0)
+    base.update(changes)
+    return Configuration(**base)
+
+
+def _escape_time(x0, a, limit):
+    # w = 1/x^2 obeys w' = 2 a w - 2, so w(t) = 1/a + (w0 - 1/a) exp(2 a t).
+    return math.log((1 / limit**2 - 1 / a) / (1 / x0**2 - 1 / a)) / (2 * a)
+
+
+def test_divergence_is_reported_with_exact_time():
+    run = simulate(_escape_config(), "matched")
+    assert run.diverged and run.status == 1
+    assert run.divergence_time == pytest.approx(_escape_time(2.0, 2.2, 25.0), abs=1e-8)
+    finite = run.time <= run.divergence_time
+    assert np.all(np.isfinite(run.x[finite])) and np.all(np.isnan(run.x[~finite]))
+    w = 1 / 2.2 + (0.25 - 1 / 2.2) * np.exp(4.4 * run.time[finite])
+    np.testing.assert_allclose(run.x[finite], 1 / np.sqrt(w), rtol=1e-7)
+    assert math.isfinite(rms_tracking_error(run))
+
+
+def test_batch_locates_divergence_within_one_step():
+    limits = [10.0, 25.0]
+    runs = simulate_batch([_escape_config(state_limit=L) for L in limits] + [Configuration(
+        final_time=1.0)], "matched")
+    for run, limit in zip(runs, limits):
+        assert run.diverged
+        assert abs(run.divergence_time - _escape_time(2.0, 2.2, limit)) < run.config.dt
+    assert not runs[2].diverged and runs[2].divergence_time is None
+
+
+# -- the batch API ---------------------------------------------------------------------------
+def test_batch_matches_single_runs():
+    taus = [0.02, 0.12, 0.4]
+    configs = [Configuration(actuator_time_constant=tau, final_time=5.0) for tau in taus]
+    batch = simulate_batch(configs, "hidden", chunk_size=2)
+    for cfg, run in zip(configs, batch):
+        single = simulate(cfg, "hidden")
+        np.testing.assert_allclose(run.x, single.x, atol=1e-8)
+        np.testing.assert_allclose(run.theta_hat, single.theta_hat, atol=1e-8)
+
+
+def test_batch_reports_progress():
+    calls = []
+    simulate_batch([Configuration(final_time=0.5)] * 5, "matched", chunk_size=2,
+                   progress=lambda done, total: calls.append((done, total)))
+    assert calls == [(2, 5), (4, 5), (5, 5)]
+
+
+@pytest.mark.parametrize(("configs", "message"), [
+    ([], "`configs` is empty"),
+    ([Configuration(), Configuration(dt=0.002)], "`dt` must be the same"),
+    ([Configuration(), Configuration(method="RK45")], "`method` must be the same"),
+])
+def test_batch_rejects_bad_input(configs, message):
+    with pytest.raises(ValueError, match=message):
+        simulate_batch(configs, "matched")
+
+
+def test_batch_rejects_bad_chunk_size():
+    with pytest.raises(ValueError, match="`chunk_size` must be a positive integer"):
+        simulate_batch([Configuration()], "matched", chunk_size=0)
+
+
+def test_unknown_scenario_is_rejected():
+    with pytest.raises(ValueError, match="unknown scenario `linear`; allowed: matched, hidden"):
+        simulate(Configuration(), "linear")
+
+
+# -- robust modifications -----------------------------------------------------------------------
+def test_projection_keeps_estimates_in_box():
+    bound = 0.3
+    free = simulate(Configuration(), "hidden")
+    assert np.nanmax(np.abs(free.theta_hat)) > bound  # the bound is active
+    boxed = simulate(Configuration(projection_bound=bound), "hidden")
+    assert np.nanmax(np.abs(boxed.theta_hat)) <= bound + 1e-6
+
+
+def test_dead_zone_wider_than_error_stops_adaptation():
+    run = simulate(Configuration(dead_zone=10.0), "matched")
+    assert np.all(run.theta_hat == 0.0)
+
+
+def test_leakage_alone_decays_estimates_exponentially():
+    # With gamma = 0 the law is theta_hat' = -sigma theta_hat: theta_hat(t) = theta_hat0 e^-st.
+    run = simulate(Configuration(gamma1=0.0, gamma2=0.0, leakage=0.5, theta1_hat0=0.8,
+                                 theta2_hat0=-0.4, final_time=4.0), "matched")
+    np.testing.assert_allclose(run.theta_hat[:, 0], 0.8 * np.exp(-0.5 * run.time), atol=1e-9)
+
+
+def test_e_modification_matches_its_law():
+    nu = 0.7
+    run = simulate(Configuration(e_modification=nu, final_time=5.0), "hidden")
+    # theta_hat' = Gamma phi e - nu |e| theta_hat, checked by finite differences.
+    rate = np.gradient(run.theta_hat[:, 0], run.time)
+    e = run.error
+    expected = 4.0 * run.x * e - nu * np.abs(e) * run.theta_hat[:, 0]
+    np.testing.assert_allclose(rate[5:-5], expected[5:-5], atol=1e-4)
