@@ -61,9 +61,10 @@ def test_invalid_values_are_rejected(changes, message):
         Configuration(**changes)
 
 
-def test_non_number_is_a_type_error():
-    with pytest.raises(TypeError, match=r"`gamma1` must be a number; got 'fast'"):
-        Configuration(gamma1="fast")
+def test_non_number_is_a_type_error_and_a_value_error():
+    for kind in (TypeError, ValueError):
+        with pytest.raises(kind, match=r"`gamma1` must be a number; got 'fast'"):
+            Configuration(gamma1="fast")
     with pytest.raises(TypeError, match=r"`leakage` must be a number; got True"):
         Configuration(leakage=True)
 

@@ -20,6 +20,7 @@ from adaptive_audit.models import BASIS_FUNCTIONS
 
 __all__ = [
     "Configuration",
+    "ParameterTypeError",
     "Scenario",
     "SOLVER_METHODS",
     "MAX_SAMPLES",
@@ -35,6 +36,14 @@ MAX_SAMPLES = 5_000_001
 
 #: The lesson's disturbance amplitude in the hidden-actuator plant (Section 12).
 HIDDEN_DISTURBANCE_AMPLITUDE = 0.08
+
+
+class ParameterTypeError(TypeError, ValueError):
+    """A configuration value of the wrong type.
+
+    A ``TypeError`` by nature, and a ``ValueError`` too, so that every kind of bad
+    configuration input can be caught as ``ValueError`` (as the CLI does).
+    """
 
 
 class Scenario(enum.StrEnum):
@@ -126,8 +135,8 @@ class Configuration:
     ------
     ValueError
         If any value is outside what its docstring allows; the message names it.
-    TypeError
-        If a numeric field holds a non-number.
+    ParameterTypeError
+        If a numeric field holds a non-number (a ``TypeError`` and a ``ValueError``).
 
     Examples
     --------
@@ -168,7 +177,7 @@ class Configuration:
             if value is None and f.name in _OPTIONAL:
                 continue
             if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise TypeError(f"`{f.name}` must be a number; got {value!r}.")
+                raise ParameterTypeError(f"`{f.name}` must be a number; got {value!r}.")
             if not math.isfinite(value):
                 raise ValueError(f"`{f.name}` must be finite; got {value!r}.")
             object.__setattr__(self, f.name, float(value))
