@@ -59,6 +59,13 @@ def _parser() -> argparse.ArgumentParser:
     add_settings(case)
     case.add_argument("--out", type=Path, default=Path("report/build"), metavar="DIR",
                       help="output directory (default: report/build)")
+    comp = commands.add_parser("compare",
+                               help="run the C++, Java, MATLAB/Octave, Wolfram and Simulink-"
+                                    "diagram ports and compare them with the library")
+    add_settings(comp)
+    comp.add_argument("--json", action="store_true", help="print one JSON object instead")
+    comp.add_argument("--jobs", type=int, default=None, metavar="N",
+                      help="ports run at once (default: number of cores)")
     return parser
 
 
@@ -125,12 +132,35 @@ def _case_study(args: argparse.Namespace) -> int:
     return 0
 
 
+def _compare(args: argparse.Namespace) -> int:
+    from adaptive_audit.ports import PORTS, compare_ports
+
+    config = parse_assignments(args.assignments)
+    if args.jobs is not None and args.jobs < 1:
+        raise UsageError(f"--jobs {args.jobs}: must be at least 1.")
+
+    def report(result, done: int, total: int) -> None:
+        detail = f" ({result.message.splitlines()[0]})" if result.message else ""
+        print(f"[{done}/{total}] {result.language}: {result.status}{detail} "
+              f"in {result.seconds:.1f} s", file=sys.stderr, flush=True)
+
+    print(f"running {len(PORTS)} ports (the Mathics3 port takes minutes) ...",
+          file=sys.stderr, flush=True)
+    comparison = compare_ports(config, jobs=args.jobs, progress=report)
+    if args.json:
+        print(json.dumps(comparison.as_dict(), indent=2, allow_nan=False))
+    else:
+        print(comparison.table())
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit status."""
     parser = _parser()
     try:
         args = parser.parse_args(argv)
-        handler = {"simulate": _simulate, "case-study": _case_study}[args.command]
+        handler = {"simulate": _simulate, "case-study": _case_study,
+                   "compare": _compare}[args.command]
         return handler(args)
     except ValueError as error:
         message = str(error)
