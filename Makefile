@@ -4,15 +4,19 @@
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
-STAMP  := $(VENV)/.installed
 OUT    ?= report/build
+# Optional dependency groups installed into .venv; CI adds "ports" (see .ci/run).
+EXTRAS ?= test
+comma  := ,
+# One stamp per set of extras, so changing EXTRAS (or pyproject.toml) reinstalls.
+STAMP  := $(VENV)/.installed-$(subst $(comma),-,$(EXTRAS))
 
-.PHONY: report test lint benchmark clean
+.PHONY: report test notebooks lab lint benchmark clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[test]"
+	$(BIN)/python -m pip install --quiet -e ".[$(EXTRAS)]"
 	touch $(STAMP)
 
 ## report: build the design-audit report with the embedded defaults into $(OUT)
@@ -21,11 +25,20 @@ report: $(STAMP)
 
 ## test: lint, then the whole test suite
 test: $(STAMP)
-	$(BIN)/ruff check src tests benchmarks
+	$(BIN)/ruff check src tests benchmarks tools
 	$(BIN)/python -m pytest
 
+## notebooks: rebuild and execute the notebooks from notebooks/ (NAMES="a b" for some)
+notebooks: $(STAMP)
+	$(BIN)/python tools/build_notebooks.py $(NAMES)
+
+## lab: open the notebooks in JupyterLab from the project's environment
+lab: $(STAMP)
+	$(BIN)/python -m pip install --quiet "jupyterlab>=4,<5"
+	$(BIN)/python -m jupyter lab --notebook-dir=.
+
 lint: $(STAMP)
-	$(BIN)/ruff check src tests benchmarks
+	$(BIN)/ruff check src tests benchmarks tools
 
 ## benchmark: speed figures for the README (on demand, a few minutes)
 benchmark: $(STAMP)

@@ -66,6 +66,9 @@ def _parser() -> argparse.ArgumentParser:
     comp.add_argument("--json", action="store_true", help="print one JSON object instead")
     comp.add_argument("--jobs", type=int, default=None, metavar="N",
                       help="ports run at once (default: number of cores)")
+    comp.add_argument("--only", action="append", default=[], metavar="NAME",
+                      help="run only the ports whose name starts with NAME (repeatable; "
+                           "case-insensitive), e.g. --only c++ --only java")
     return parser
 
 
@@ -133,20 +136,24 @@ def _case_study(args: argparse.Namespace) -> int:
 
 
 def _compare(args: argparse.Namespace) -> int:
-    from adaptive_audit.ports import PORTS, compare_ports
+    from adaptive_audit.ports import PORTS, compare_ports, port_configuration, select_ports
 
     config = parse_assignments(args.assignments)
+    port_configuration(config)  # reject what the ports cannot model before any output
     if args.jobs is not None and args.jobs < 1:
         raise UsageError(f"--jobs {args.jobs}: must be at least 1.")
+    ports = select_ports(args.only) if args.only else PORTS
 
     def report(result, done: int, total: int) -> None:
         detail = f" ({result.message.splitlines()[0]})" if result.message else ""
         print(f"[{done}/{total}] {result.language}: {result.status}{detail} "
               f"in {result.seconds:.1f} s", file=sys.stderr, flush=True)
 
-    print(f"running {len(PORTS)} ports (the Mathics3 port takes minutes) ...",
+    slow = any("Mathics" in p.language for p in ports)
+    noun = "port" if len(ports) == 1 else "ports"
+    print(f"running {len(ports)} {noun}{' (the Mathics3 port takes minutes)' if slow else ''} ...",
           file=sys.stderr, flush=True)
-    comparison = compare_ports(config, jobs=args.jobs, progress=report)
+    comparison = compare_ports(config, ports, jobs=args.jobs, progress=report)
     if args.json:
         print(json.dumps(comparison.as_dict(), indent=2, allow_nan=False))
     else:

@@ -21,6 +21,7 @@ the same experiment for the comparison: the matched plant without a disturbance.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import math
 import os
@@ -29,9 +30,9 @@ import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from collections.abc import Callable, Sequence
-import threading
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -39,13 +40,13 @@ from typing import Any
 
 import numpy as np
 
-from adaptive_audit.configuration import Configuration, Scenario
+from adaptive_audit.configuration import Configuration
 from adaptive_audit.export import CASE_STUDY_COLUMNS
 from adaptive_audit.metrics import rms_tracking_error
 from adaptive_audit.simulate import simulate, time_grid
 
 __all__ = ["Port", "PortResult", "Comparison", "PORTS", "PORT_PARAMETERS", "compare_ports",
-           "port_configuration", "read_port_csv", "ports_directory"]
+           "port_configuration", "read_port_csv", "ports_directory", "select_ports"]
 
 #: Configuration names the ports understand, written to their configuration file.
 PORT_PARAMETERS = ("dt", "final_time", "theta1", "theta2", "feedback_gain", "gamma1",
@@ -96,7 +97,14 @@ class Port:
 
 @dataclass(frozen=True)
 class PortResult:
-    """The outcome of one port: status ``ok``, ``missing-toolchain`` or ``failed``."""
+    """The outcome of one port: status ``ok``, ``missing-toolchain`` or ``failed``.
+
+    ``rms_*`` come from the port's CSV; ``library_rms_*`` are the library's RMS
+    errors on the same output grid (the RMS depends on the grid it is sampled on:
+    the lesson's Mathematica averages over 4001 points, the other programs over
+    20001).  ``data`` holds the port's CSV (columns :data:`CASE_STUDY_COLUMNS`)
+    when the comparison was asked to keep it.
+    """
 
     language: str
     status: str
@@ -109,12 +117,17 @@ class PortResult:
     theta_hat_final_matched: tuple[float, float] | None = None
     theta_hat_final_hidden: tuple[float, float] | None = None
     samples: int | None = None
+    library_rms_matched: float | None = None
+    library_rms_hidden: float | None = None
+    data: np.ndarray | None = field(default=None, repr=False, compare=False)
 
     def as_dict(self) -> dict[str, Any]:
         return {"language": self.language, "status": self.status, "method": self.method,
                 "rms_matched": self.rms_matched, "rms_hidden": self.rms_hidden,
                 "max_abs_diff_x": self.max_abs_diff_x, "seconds": self.seconds,
                 "samples": self.samples, "message": self.message,
+                "library_rms_matched": self.library_rms_matched,
+                "library_rms_hidden": self.library_rms_hidden,
                 "theta_hat_final_matched": _listed(self.theta_hat_final_matched),
                 "theta_hat_final_hidden": _listed(self.theta_hat_final_hidden)}
 
@@ -142,14 +155,15 @@ class Comparison:
     def table(self) -> str:
         """A plain-text table of the results."""
         lines = [f"{'port':<30} {'status':<18} {'RMS matched':>12} {'RMS hidden':>12} "
-                 f"{'max|dx|':>9} {'seconds':>8}",
+                 f"{'max|dx|':>9} {'seconds':>8}  samples",
                  f"{'library (solve_ivp ' + self.config.method + ')':<30} {'reference':<18} "
                  f"{self.library_rms_matched:>12.6f} {self.library_rms_hidden:>12.6f} "
                  f"{'':>9} {'':>8}"]
         for p in self.ports:
             numbers = (f"{p.rms_matched:>12.6f} {p.rms_hidden:>12.6f} {p.max_abs_diff_x:>9.1e}"
                        if p.status == "ok" else f"{'':>12} {'':>12} {'':>9}")
-            lines.append(f"{p.language:<30} {p.status:<18} {numbers} {p.seconds:>8.1f}")
+            samples = f"  {p.samples}" if p.samples else ""
+            lines.append(f"{p.language:<30} {p.status:<18} {numbers} {p.seconds:>8.1f}{samples}")
             if p.status != "ok":
                 lines.append(f"    {p.message.splitlines()[0] if p.message else ''}")
         return "\n".join(lines)
@@ -196,7 +210,8 @@ PORTS: tuple[Port, ...] = (
                                         "--out", str(out)],
          timeout=120.0, method="fixed-step RK4, dt"),
     Port("Java 17", (("javac",), ("java",)),
-         lambda p, src, tmp: [[p["javac"], "-d", str(tmp), str(src / "java" / "AdaptivePort.java")]],
+         lambda p, src, tmp: [[p["javac"], "-d", str(tmp),
+                               str(src / "java" / "AdaptivePort.java")]],
          lambda p, src, tmp, cfg, out: [p["java"], "-cp", str(tmp), "AdaptivePort",
                                         "--config", str(cfg), "--out", str(out)],
          timeout=120.0, method="fixed-step RK4, dt"),
@@ -219,6 +234,24 @@ PORTS: tuple[Port, ...] = (
          lambda p, src, tmp: [], None, timeout=600.0,
          method="block diagram, RK45, rtol 1e-8", in_process=_block_diagram),
 )
+
+
+def select_ports(prefixes: Sequence[str]) -> tuple[Port, ...]:
+    """The ports whose language starts with one of ``prefixes`` (case-insensitive).
+
+    Raises
+    ------
+    ValueError
+        If a prefix matches no port; the message lists the ports.
+    """
+    chosen = []
+    for prefix in prefixes:
+        matches = [p for p in PORTS if p.language.lower().startswith(prefix.lower())]
+        if not matches:
+            names = ", ".join(p.language for p in PORTS)
+            raise ValueError(f"no port is named `{prefix}`; the ports are: {names}.")
+        chosen += [p for p in matches if p not in chosen]
+    return tuple(chosen)
 
 
 def _find_program(name: str) -> str | None:
@@ -378,7 +411,10 @@ def _judge(result: Callable[..., PortResult], data: np.ndarray, stdout: str,
     return result("ok", "", rms_matched=rms["matched"], rms_hidden=rms["hidden"],
                   max_abs_diff_x=max(differences),
                   theta_hat_final_matched=_last_finite(data[:, 4:6]),
-                  theta_hat_final_hidden=_last_finite(data[:, 6:8]), samples=count)
+                  theta_hat_final_hidden=_last_finite(data[:, 6:8]), samples=count,
+                  library_rms_matched=rms_tracking_error(lib["matched"]),
+                  library_rms_hidden=rms_tracking_error(lib["hidden"]),
+                  data=data if library["keep_data"] else None)
 
 
 def _printed_rms(stdout: str) -> dict[str, float]:
@@ -387,14 +423,13 @@ def _printed_rms(stdout: str) -> dict[str, float]:
         for label, scenario in (("Matched-model RMS error:", "matched"),
                                 ("Hidden-actuator RMS error:", "hidden")):
             if line.strip().startswith(label):
-                try:
+                # An unreadable number is reported as a missing line by the caller.
+                with contextlib.suppress(ValueError):
                     found[scenario] = float(line.split(":", 1)[1])
-                except ValueError:
-                    pass  # reported as a missing line by the caller
     return found
 
 
-def _library_runs(config: Configuration) -> dict[str, Any]:
+def _library_runs(config: Configuration, keep_data: bool) -> dict[str, Any]:
     """The library's runs of the ports' experiment, on any port's grid (cached)."""
     cache: dict[int, dict[str, Any]] = {}
     lock = threading.Lock()
@@ -409,12 +444,12 @@ def _library_runs(config: Configuration) -> dict[str, Any]:
             return cache[count]
 
     default = on_grid(time_grid(config).size)
-    return {"on_grid": on_grid,
+    return {"on_grid": on_grid, "keep_data": keep_data,
             "rms": {s: rms_tracking_error(default[s]) for s in configs}}
 
 
 def compare_ports(config: Configuration | None = None, ports: Sequence[Port] = PORTS, *,
-                  jobs: int | None = None,
+                  jobs: int | None = None, keep_data: bool = False,
                   progress: Callable[[PortResult, int, int], None] | None = None) -> Comparison:
     """Run every port on ``config`` and compare it with the library.
 
@@ -427,12 +462,14 @@ def compare_ports(config: Configuration | None = None, ports: Sequence[Port] = P
         Which ports (default: all of :data:`PORTS`).
     jobs : int, optional
         Ports run at once (default: the number of cores).
+    keep_data : bool
+        Keep each port's CSV table in ``PortResult.data`` (for plots).
     progress : callable, optional
         Called as ``progress(result, done, total)`` as each port finishes.
     """
     cfg = config or Configuration()
     port_configuration(cfg)  # reject unsupported settings before any work
-    library = _library_runs(cfg)
+    library = _library_runs(cfg, keep_data)
     results: list[PortResult | None] = [None] * len(ports)
     done = 0
     with ThreadPoolExecutor(max_workers=jobs or os.cpu_count() or 1) as pool:

@@ -12,6 +12,11 @@
    wolframscript: wolframscript -file adaptive_port_rk4.wl --out x.csv
    Writes the common CSV schema and prints the RMS errors as the lesson does. *)
 
+(* Mathics3 counts evaluation steps across the whole loop against $IterationLimit
+   (4096 by default) and aborts after about 800 RK4 steps; Mathematica is unaffected.
+   The limit must be an integer. *)
+$IterationLimit = 10^9;
+
 portDefaults = <|
   "dt" -> Automatic, "final_time" -> 20.0, "theta1" -> 0.8, "theta2" -> -0.4,
   "feedback_gain" -> 3.0, "gamma1" -> 4.0, "gamma2" -> 1.5,

@@ -1,0 +1,207 @@
+"""The four-language comparison: every port run and compared with the library.
+
+Expected values are the lesson's printed figures (0.038922, 0.045067) and the
+accuracy each method can reach: RK4 at dt = 1e-3 is accurate to ~1e-12, so the
+C++ and Java ports must agree with solve_ivp to 1e-9; ode45 at RelTol 1e-8 and the
+python-control diagram at rtol 1e-8 to 1e-6; the Mathics3 RK4 at h = 0.01 has a
+global error of order h^4 ~ 1e-8 times the solution's derivatives, so 1e-5.
+
+In CI (ADAPTIVE_AUDIT_REQUIRE_PORTS=1, set by .ci/run) a missing installable
+toolchain fails the test; elsewhere it is skipped with the reason.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+from adaptive_audit import Configuration
+from adaptive_audit.cli import main
+from adaptive_audit.ports import (
+    PORTS,
+    Port,
+    compare_ports,
+    port_configuration,
+    read_port_csv,
+    select_ports,
+)
+
+REQUIRE = os.environ.get("ADAPTIVE_AUDIT_REQUIRE_PORTS") == "1"
+NOT_INSTALLABLE = {"Wolfram Language (NDSolve)"}  # wolframscript is proprietary
+TOLERANCE = {"C++17": 1e-9, "Java 17": 1e-9, "MATLAB/Octave": 1e-6,
+             "Simulink (python-control)": 1e-6, "Wolfram Language (Mathics3)": 1e-5,
+             "Wolfram Language (NDSolve)": 1e-5}
+
+
+@pytest.fixture(scope="module")
+def default_comparison():
+    return compare_ports(Configuration())
+
+
+def _usable(result):
+    if result.status == "missing-toolchain":
+        if REQUIRE and result.language not in NOT_INSTALLABLE:
+            pytest.fail(f"{result.language}: {result.message} (required in CI)")
+        pytest.skip(f"{result.language}: {result.message}")
+    assert result.status == "ok", f"{result.language}: {result.message}"
+    return result
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("language", [p.language for p in PORTS])
+def test_port_reproduces_lesson_and_library(default_comparison, language):
+    result = _usable(next(r for r in default_comparison.ports if r.language == language))
+    if result.samples == 20001:  # the lesson's grid for these programs: its printed digits
+        assert f"{result.rms_matched:.6f}" == "0.038922"
+        assert f"{result.rms_hidden:.6f}" == "0.045067"
+    # On any grid, the library sampled on that grid gives the same RMS.
+    assert result.rms_matched == pytest.approx(result.library_rms_matched, abs=TOLERANCE[language])
+    assert result.rms_hidden == pytest.approx(result.library_rms_hidden, abs=TOLERANCE[language])
+    assert result.max_abs_diff_x < TOLERANCE[language]
+    assert len(result.theta_hat_final_hidden) == 2
+
+
+@pytest.mark.slow
+def test_ports_agree_beyond_the_defaults():
+    # A short horizon keeps the Mathics3 port (about 0.3 s per step) to a minute.
+    config = Configuration(final_time=3.0, gamma1=6.0, actuator_time_constant=0.2,
+                           feedback_gain=2.5, x0=0.4, disturbance_amplitude=0.05)
+    comparison = compare_ports(config)
+    library = {"matched": comparison.library_rms_matched, "hidden": comparison.library_rms_hidden}
+    assert library["matched"] != pytest.approx(0.038922, abs=1e-3)  # really another case
+    for result in comparison.ports:
+        if result.status == "missing-toolchain":
+            if REQUIRE and result.language not in NOT_INSTALLABLE:
+                pytest.fail(f"{result.language}: {result.message} (required in CI)")
+            continue
+        assert result.status == "ok", f"{result.language}: {result.message}"
+        assert result.max_abs_diff_x < TOLERANCE[result.language], result.language
+        assert result.rms_matched == pytest.approx(result.library_rms_matched, abs=1e-6)
+        assert result.rms_hidden == pytest.approx(result.library_rms_hidden, abs=1e-6)
+        if result.samples == 3001:  # the ports on the library's own grid
+            assert result.library_rms_matched == pytest.approx(library["matched"], abs=1e-12)
+
+
+def test_port_configuration_file():
+    text = port_configuration(Configuration(gamma1=6.0))
+    values = dict(line.split(" = ") for line in text.splitlines()[1:])
+    assert float(values["gamma1"]) == 6.0
+    assert float(values["disturbance_amplitude"]) == 0.08  # the hidden plant's default
+
+
+@pytest.mark.parametrize("name", ["projection_bound=1", "dead_zone=0.1", "e_modification=0.2",
+                                  "basis=x,sin(x)"])
+def test_unsupported_settings_are_rejected(capsys, name):
+    assert main(["compare", "--only", "c++", "--set", name]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "the ports do not model" in err[0]
+
+
+def test_unknown_port_name_is_rejected(capsys):
+    assert main(["compare", "--only", "fortran"]) == 2
+    assert "no port is named `fortran`" in capsys.readouterr().err
+
+
+# -- the bad cases, with ports made for them -----------------------------------------------------
+def _script_port(tmp_path, body, timeout=30.0, name="fake"):
+    """A port that runs a small Python program in place of a real toolchain."""
+    script = tmp_path / f"{name}.py"
+    script.write_text(textwrap.dedent(body))
+    return Port(name, (("python3",),), lambda p, src, tmp: [],
+                lambda p, src, tmp, cfg, out: [sys.executable, str(script), str(out)],
+                timeout=timeout, method="test double")
+
+
+HEADER = ("time,reference,x_matched,x_hidden,theta1_hat_matched,theta2_hat_matched,"
+          "theta1_hat_hidden,theta2_hat_hidden,commanded_input_matched,commanded_input_hidden")
+
+
+@pytest.mark.parametrize(("body", "message"), [
+    ("import sys; sys.stderr.write('boom\\n'); sys.exit(3)", "exited with status 3: boom"),
+    ("import sys; open(sys.argv[1], 'w').write('time,x\\n0,1\\n1,2\\n'); print('ok')",
+     "has columns time, x; expected time, reference"),
+    (f"import sys; open(sys.argv[1], 'w').write('{HEADER}\\n' + '0,' * 9 + 'abc\\n')",
+     "line 2, column commanded_input_hidden: 'abc' is not a number"),
+    ("import time; time.sleep(60)", "timed out after 1 s"),
+    ("print('no file')", "wrote no CSV"),
+])
+def test_bad_ports_fail_with_reason(tmp_path, body, message):
+    port = _script_port(tmp_path, body, timeout=1.0 if "sleep" in body else 30.0)
+    (result,) = compare_ports(Configuration(final_time=0.5), [port]).ports
+    assert result.status == "failed"
+    assert message in result.message
+
+
+def test_port_that_fails_to_compile(tmp_path):
+    broken = tmp_path / "broken.cpp"
+    broken.write_text("int main( { return 0; }\n")
+    port = Port("broken C++", (("g++",),),
+                lambda p, src, tmp: [[p["g++"], "-o", str(tmp / "x"), str(broken)]],
+                lambda p, src, tmp, cfg, out: [str(tmp / "x")], method="test double")
+    (result,) = compare_ports(Configuration(final_time=0.5), [port]).ports
+    if result.status == "missing-toolchain":
+        pytest.skip(result.message)
+    assert result.status == "failed" and result.message.startswith("build failed (exit 1)")
+
+
+def test_missing_toolchain_is_reported_not_raised():
+    port = Port("Fortran", (("no-such-compiler-xyz", "nor-this-one"),), lambda p, s, t: [],
+                lambda *a: ["false"])
+    (result,) = compare_ports(Configuration(final_time=0.5), [port]).ports
+    assert result.status == "missing-toolchain"
+    assert result.message == "program not found: no-such-compiler-xyz or nor-this-one"
+
+
+def test_port_printing_a_wrong_rms_fails(tmp_path):
+    body = f"""
+        import sys, numpy as np
+        t = np.linspace(0, 0.5, 501)
+        rows = np.column_stack([t, 0.6 * np.sin(0.5 * t)] + [np.zeros_like(t)] * 8)
+        with open(sys.argv[1], "w") as f:
+            f.write("{HEADER}\\n")
+            np.savetxt(f, rows, delimiter=",")
+        print("Matched-model RMS error: 0.123456")
+        print("Hidden-actuator RMS error: 0.123456")
+    """
+    (result,) = compare_ports(Configuration(final_time=0.5), [_script_port(tmp_path, body)]).ports
+    assert result.status == "failed"
+    assert "printed matched RMS 0.123456 but its CSV" in result.message
+
+
+def test_read_port_csv_rejects_ragged_rows(tmp_path):
+    path = tmp_path / "p.csv"
+    path.write_text(HEADER + "\n" + ",".join(["0"] * 10) + "\n1,2\n")
+    with pytest.raises(ValueError, match="line 3 has 2 fields; expected 10"):
+        read_port_csv(path)
+
+
+def test_read_port_csv_accepts_nan_after_divergence(tmp_path):
+    path = tmp_path / "p.csv"
+    path.write_text(HEADER + "\n" + ",".join(["0"] * 10) + "\n" + ",".join(["nan"] * 10) + "\n")
+    data = read_port_csv(path)
+    assert data.shape == (2, 10) and np.isnan(data[1]).all()
+
+
+def test_select_ports_by_prefix():
+    assert [p.language for p in select_ports(["wolfram"])] == [
+        "Wolfram Language (Mathics3)", "Wolfram Language (NDSolve)"]
+
+
+@pytest.mark.slow
+def test_cli_compare_json(capsys):
+    status = main(["compare", "--json", "--only", "c++", "--only", "java",
+                   "--set", "final_time=2"])
+    captured = capsys.readouterr()
+    assert status == 0, captured.err
+    payload = json.loads(captured.out)
+    assert [p["language"] for p in payload["ports"]] == ["C++17", "Java 17"]
+    for port in payload["ports"]:
+        assert set(port) >= {"language", "status", "rms_matched", "rms_hidden",
+                             "max_abs_diff_x", "seconds"}
+        assert port["status"] in {"ok", "missing-toolchain", "failed"}
+    assert "[2/2]" in captured.err  # progress goes to stderr
