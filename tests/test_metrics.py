@@ -14,6 +14,7 @@ from adaptive_audit import (
     Scenario,
     Trajectory,
     estimate_drift_rate,
+    excitation_level,
     final_parameter_error,
     optimal_young_epsilon,
     parameter_error_norm,
@@ -60,6 +61,17 @@ def test_parameter_error_and_drift_rate():
     assert estimate_drift_rate(run, window=1.0) == pytest.approx(0.5)
     np.testing.assert_allclose(parameter_error_norm(run), 0.5 * time, atol=1e-15)
     assert final_parameter_error(run) == pytest.approx(0.5)
+
+
+def test_excitation_level_by_hand():
+    # x = sin(2 pi t) on [0, 1]: mean(x^2) = 1/2, mean(x^4) = 3/8, mean(x * x^3) = 3/8, so
+    # the average of phi phi^T = [[1/2, 3/8], [3/8, 5/16]] (mean x^6 = 5/16).
+    time = np.linspace(0.0, 1.0, 20001)
+    run = _hand_trajectory(np.sin(2 * np.pi * time), time=time)
+    matrix = np.array([[1 / 2, 3 / 8], [3 / 8, 5 / 16]])
+    assert excitation_level(run) == pytest.approx(np.linalg.eigvalsh(matrix)[0], rel=1e-6)
+    # a state at rest excites nothing
+    assert excitation_level(_hand_trajectory(np.zeros(11))) == 0.0
 
 
 def test_residual_bound_is_sup_of_disturbance():

@@ -23,6 +23,7 @@ from adaptive_audit.experiments import (
 )
 from adaptive_audit.metrics import (
     estimate_drift_rate,
+    excitation_level,
     final_parameter_error,
     optimal_young_epsilon,
     parameter_error_norm,
@@ -48,6 +49,7 @@ __all__ = [
     "parameter_error_norm",
     "final_parameter_error",
     "estimate_drift_rate",
+    "excitation_level",
     "residual_bound",
     "optimal_young_epsilon",
     "ultimate_bound_radius",

@@ -30,6 +30,7 @@ __all__ = [
     "parameter_error_norm",
     "final_parameter_error",
     "estimate_drift_rate",
+    "excitation_level",
     "residual_bound",
     "optimal_young_epsilon",
     "ultimate_bound_radius",
@@ -83,6 +84,25 @@ def estimate_drift_rate(trajectory: Trajectory, window: float = 5.0) -> float:
         return math.nan
     slopes = np.polyfit(trajectory.time[mask], trajectory.theta_hat[mask], 1)[0]
     return float(np.linalg.norm(slopes))
+
+
+def excitation_level(trajectory: Trajectory, window: float | None = None) -> float:
+    """Return the smallest eigenvalue of the window average of ``phi phi^T`` (Section 4).
+
+    ``lambda_min( (1/w) int_{T-w}^{T} phi(x(t)) phi(x(t))^T dt )``, by the trapezoid
+    rule over the finite samples of the trailing ``window`` (the whole run when
+    omitted).  The regressor is persistently exciting over windows of that length
+    when this stays bounded away from zero; only then do the estimates converge
+    to the true parameters.  Units: those of ``phi`` squared.
+    """
+    mask = trajectory.finite if window is None else _trailing(trajectory, window)
+    if mask.sum() < 2:
+        return math.nan
+    time = trajectory.time[mask]
+    phi = np.stack([np.asarray(p)[mask] for p in trajectory.regressor], axis=1)
+    outer = phi[:, :, None] * phi[:, None, :]
+    average = np.trapezoid(outer, time, axis=0) / (time[-1] - time[0])
+    return float(np.linalg.eigvalsh(average)[0])
 
 
 def residual_bound(trajectory: Trajectory) -> float:

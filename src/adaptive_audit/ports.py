@@ -84,6 +84,12 @@ class Port:
         Seconds allowed for build and run together.
     method : str
         The numerical method, for the table.
+    step : callable, optional
+        ``step(config) -> dt`` when the port integrates with a step of its own (the
+        Mathics3 port uses the lesson notebook's ``final_time / 2000``) instead of the
+        configuration's ``dt``.
+    in_process : callable, optional
+        ``in_process(config, csv_file) -> stdout`` for a port run inside Python.
     """
 
     language: str
@@ -92,6 +98,7 @@ class Port:
     run: Callable[..., list[str]] | None
     timeout: float = 120.0
     method: str = ""
+    step: Callable[[Configuration], float] | None = field(default=None, repr=False)
     in_process: Callable[[Configuration, Path], str] | None = field(default=None, repr=False)
 
 
@@ -223,7 +230,8 @@ PORTS: tuple[Port, ...] = (
     Port("Wolfram Language (Mathics3)", (("mathics",),),
          lambda p, src, tmp: [],
          lambda p, src, tmp, cfg, out: _mathics_eval(p, src / "wolfram", cfg, out),
-         timeout=1500.0, method="fixed-step RK4, h = final_time/2000"),
+         timeout=1500.0, method="fixed-step RK4, h = final_time/2000",
+         step=lambda cfg: cfg.final_time / 2000),
     Port("Wolfram Language (NDSolve)", (("wolframscript",),),
          lambda p, src, tmp: [],
          lambda p, src, tmp, cfg, out: [p["wolframscript"], "-file",
@@ -358,7 +366,8 @@ def _evaluate(port: Port, config: Configuration, library: dict[str, Any]) -> Por
     with tempfile.TemporaryDirectory(prefix="adaptive-port-") as scratch_name:
         scratch = Path(scratch_name)
         config_file, csv_file = scratch / "port.cfg", scratch / "port.csv"
-        config_file.write_text(port_configuration(config), encoding="utf-8")
+        port_config = config if port.step is None else config.replace(dt=port.step(config))
+        config_file.write_text(port_configuration(port_config), encoding="utf-8")
         deadline = start + port.timeout
         try:
             if port.in_process is not None:

@@ -50,7 +50,7 @@ portConfiguration[arguments_List] := Module[{cfg = portDefaults, out = "adaptive
       arguments[[i]] === "--out" && i < Length[arguments], out = arguments[[i + 1]]; i += 2,
       arguments[[i]] === "--config" && i < Length[arguments],
         Scan[(cfg = portAssign[cfg, #]) &,
-          Select[StringTrim[First[StringSplit[# <> "#", "#"]]] & /@
+          Select[StringTrim[StringReplace[#, RegularExpression["#.*$"] -> ""]] & /@
             ReadList[arguments[[i + 1]], String], # =!= "" &]]; i += 2,
       True, cfg = portAssign[cfg, arguments[[i]]]; i += 1]];
   If[cfg["dt"] === Automatic, cfg = Append[cfg, "dt" -> cfg["final_time"]/2000.]];
