@@ -55,6 +55,10 @@ def test_disturbance_default_depends_on_scenario(scenario, amplitude):
     ({"method": "Euler"}, r"`method` must be one of RK23, RK45, DOP853"),
     ({"basis": ("x", "x^5")}, r"`basis` must be two of 1, x, x\^2"),
     ({"basis": ("x",)}, r"`basis` must be two of"),
+    ({"noise_amplitude": -0.1}, r"`noise_amplitude` must be >= 0"),
+    ({"noise_bandwidth": 0.0}, r"`noise_bandwidth` must be positive"),
+    ({"noise_seed": -1}, r"`noise_seed` must be >= 0"),
+    ({"noise_seed": 1.5}, r"`noise_seed` must be an integer; got 1.5"),
 ])
 def test_invalid_values_are_rejected(changes, message):
     with pytest.raises(ValueError, match=message):
@@ -115,19 +119,17 @@ POSITIVE = ["feedback_gain", "actuator_time_constant", "final_time", "dt", "stat
 @given(name=st.sampled_from(NONNEGATIVE + POSITIVE),
        value=st.floats(max_value=0.0, allow_nan=False, allow_infinity=False))
 def test_out_of_range_values_name_the_field(name, value):
-    if name in NONNEGATIVE and value == 0.0:
-        return  # zero is allowed for these; the property is about the rejected ones
     if name in NONNEGATIVE:
-        value = value - 1e-3
+        value = value - 1e-3  # zero is allowed for these; strictly negative is not
     with pytest.raises(ValueError, match=rf"`{name}` must be"):
         Configuration(**{name: value})
 
 
-@given(name=st.sampled_from(Configuration.names()),
-       value=st.sampled_from([math.nan, math.inf, -math.inf]))
+FLOAT_FIELDS = [n for n in Configuration.names() if n not in ("basis", "method", "noise_seed")]
+
+
+@given(name=st.sampled_from(FLOAT_FIELDS), value=st.sampled_from([math.nan, math.inf, -math.inf]))
 def test_non_finite_values_are_rejected(name, value):
-    if name in ("basis", "method"):
-        return
     with pytest.raises(ValueError, match=rf"`{name}` must be finite"):
         Configuration(**{name: value})
 
@@ -136,7 +138,8 @@ def test_non_finite_values_are_rejected(name, value):
        text=st.text(alphabet="abcxyz!?", min_size=1, max_size=6))
 def test_non_numeric_text_is_rejected(name, text):
     # The alphabet cannot spell a float ("nan", "inf") nor "none".
-    with pytest.raises(ValueError, match=re.escape(f"`{name}` must be a number; got '{text}'")):
+    kind = "an integer" if name == "noise_seed" else "a number"
+    with pytest.raises(ValueError, match=re.escape(f"`{name}` must be {kind}; got '{text}'")):
         parse_assignments([f"{name}={text}"])
 
 

@@ -222,3 +222,42 @@ def test_e_modification_matches_its_law():
     e = run.error
     expected = 4.0 * run.x * e - nu * np.abs(e) * run.theta_hat[:, 0]
     np.testing.assert_allclose(rate[5:-5], expected[5:-5], atol=1e-4)
+
+
+# -- measurement noise ---------------------------------------------------------------------------
+def test_noise_rms_is_its_amplitude():
+    run = simulate(Configuration(noise_amplitude=0.02, final_time=200.0, dt=0.002), "matched")
+    assert np.sqrt(np.mean(run.measurement_noise**2)) == pytest.approx(0.02, rel=0.03)
+
+
+def test_zero_noise_changes_nothing():
+    quiet = simulate(Configuration(final_time=5.0), "hidden")
+    explicit = simulate(Configuration(final_time=5.0, noise_amplitude=0.0, noise_seed=7),
+                        "hidden")
+    np.testing.assert_array_equal(quiet.x, explicit.x)
+
+
+def test_controller_acts_on_measured_state():
+    from adaptive_audit.models import noise_components
+
+    cfg = Configuration(noise_amplitude=0.05, noise_seed=3, final_time=2.0)
+    run = simulate(cfg, "matched")
+    frequencies, phases = noise_components(cfg.noise_bandwidth, cfg.noise_seed)
+    # n(t) = A sqrt(2/M) sum sin(w t + p), summed here term by term.
+    noise = sum(np.sin(w * run.time + p) for w, p in zip(frequencies, phases))
+    noise = 0.05 * np.sqrt(2 / frequencies.size) * noise
+    np.testing.assert_allclose(run.measurement_noise, noise, atol=1e-12)
+    xm = run.x + noise
+    r, rd = 0.6 * np.sin(0.5 * run.time), 0.3 * np.cos(0.5 * run.time)
+    u = -run.theta_hat[:, 0] * xm - run.theta_hat[:, 1] * xm**3 + rd - 3.0 * (xm - r)
+    np.testing.assert_allclose(run.commanded_input, u, atol=1e-12)
+    # and the plant obeys x' = theta^T phi(x) + u_c with the true x: check by differences
+    rate = np.gradient(run.x, run.time)
+    np.testing.assert_allclose(rate[5:-5], (0.8 * run.x - 0.4 * run.x**3 + u)[5:-5], atol=2e-3)
+
+
+def test_noise_seed_selects_the_noise():
+    a, b, c = (simulate(Configuration(noise_amplitude=0.05, noise_seed=s, final_time=1.0),
+                        "matched").measurement_noise for s in (1, 1, 2))
+    np.testing.assert_array_equal(a, b)
+    assert not np.allclose(a, c)

@@ -80,7 +80,7 @@ _OPTIONAL = {
     "disturbance_amplitude": "the scenario's default: 0 (matched) or 0.08 (hidden)",
     "projection_bound": "no projection",
 }
-_NON_NUMERIC = {"basis", "method"}
+_NON_NUMERIC = {"basis", "method", "noise_seed"}
 
 
 @dataclass(frozen=True)
@@ -124,6 +124,14 @@ class Configuration:
         Each estimate is kept in ``[-M, M]`` by projection; ``None`` disables it.
     dead_zone : float
         Width ``delta`` of the dead zone on ``e`` in the adaptive law.
+    noise_amplitude : float
+        RMS value of the sensor noise ``n(t)``; the controller sees ``x + n`` while
+        the plant evolves with the true ``x`` (see
+        :func:`adaptive_audit.models.measurement_noise`).
+    noise_bandwidth : float
+        Highest frequency of the noise [rad/s].
+    noise_seed : int
+        Seed of the noise's frequencies and phases.
     basis : tuple of str
         The regressor ``phi(x)`` as two names from
         :data:`adaptive_audit.models.BASIS_FUNCTIONS` (lesson: ``("x", "x^3")``).
@@ -164,6 +172,9 @@ class Configuration:
     e_modification: float = 0.0
     projection_bound: float | None = None
     dead_zone: float = 0.0
+    noise_amplitude: float = 0.0
+    noise_bandwidth: float = 50.0
+    noise_seed: int = 0
     basis: tuple[str, str] = ("x", "x^3")
     method: str = "DOP853"
     rtol: float = 1e-10
@@ -181,6 +192,12 @@ class Configuration:
             if not math.isfinite(value):
                 raise ValueError(f"`{f.name}` must be finite; got {value!r}.")
             object.__setattr__(self, f.name, float(value))
+        seed = self.noise_seed
+        if isinstance(seed, float) and seed.is_integer():
+            object.__setattr__(self, "noise_seed", int(seed))
+        elif isinstance(seed, bool) or not isinstance(seed, int):
+            raise ParameterTypeError(f"`noise_seed` must be an integer; got {seed!r}.")
+        _require(self.noise_seed >= 0, "noise_seed", self.noise_seed, "must be >= 0")
         self._check_ranges()
 
     def _check_ranges(self) -> None:
@@ -195,11 +212,13 @@ class Configuration:
         _require(self.feedback_gain > 0, "feedback_gain", self.feedback_gain,
                  "must be positive (k > 0, Section 4)")
         for name in ("gamma1", "gamma2", "leakage", "e_modification", "dead_zone",
-                     "disturbance_frequency", "reference_frequency"):
+                     "disturbance_frequency", "reference_frequency", "noise_amplitude"):
             _require(getattr(self, name) >= 0, name, getattr(self, name), "must be >= 0")
         _require(self.actuator_time_constant > 0, "actuator_time_constant",
                  self.actuator_time_constant, "must be positive (seconds)")
         _require(self.state_limit > 0, "state_limit", self.state_limit, "must be positive")
+        _require(self.noise_bandwidth > 0, "noise_bandwidth", self.noise_bandwidth,
+                 "must be positive (rad/s)")
         _require(abs(self.x0) < self.state_limit, "x0", self.x0,
                  f"must lie inside the state limit, |x0| < {self.state_limit!r}")
         if self.disturbance_amplitude is not None:
@@ -295,6 +314,11 @@ def _parse_value(name: str, raw: str) -> Any:
         return tuple(part.strip() for part in raw.split(","))
     if name == "method":
         return raw
+    if name == "noise_seed":
+        try:
+            return int(raw)
+        except ValueError:
+            raise ValueError(f"`noise_seed` must be an integer; got {raw!r}.") from None
     if raw.lower() == "none":
         if name in _OPTIONAL:
             return None

@@ -24,7 +24,13 @@ __all__ = [
     "disturbance_signal",
     "plant_rate",
     "actuator_rate",
+    "noise_components",
+    "measurement_noise",
+    "NOISE_COMPONENTS",
 ]
+
+#: Number of sinusoids in the band-limited measurement noise.
+NOISE_COMPONENTS = 32
 
 # Each basis function takes the math module to use (numpy or sympy) and the state,
 # so that the simulation and the symbolic checks evaluate one definition.
@@ -78,6 +84,31 @@ def reference_signal(t: Any, amplitude: Any, frequency: Any) -> tuple[Any, Any]:
 def disturbance_signal(t: Any, amplitude: Any, frequency: Any) -> Any:
     """Return ``d(t) = A_d sin(omega_d t)`` (lesson: ``0.08 sin 4t``)."""
     return amplitude * np.sin(frequency * t)
+
+
+def noise_components(bandwidth: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """Frequencies [rad/s] and phases of the noise sinusoids, drawn from ``seed``.
+
+    Frequencies are uniform on ``(0, bandwidth]``, phases uniform on ``[0, 2 pi)``.
+    """
+    rng = np.random.default_rng(seed)
+    frequencies = bandwidth * (1.0 - rng.random(NOISE_COMPONENTS))
+    phases = 2.0 * np.pi * rng.random(NOISE_COMPONENTS)
+    return frequencies, phases
+
+
+def measurement_noise(t: Any, amplitude: Any, frequencies: np.ndarray,
+                      phases: np.ndarray) -> Any:
+    """Band-limited sensor noise ``n(t) = A sqrt(2/M) sum_j sin(w_j t + p_j)``.
+
+    A sum of ``M`` unit sinusoids with distinct frequencies has mean square ``M/2``
+    over a long window, so ``A`` is the noise's RMS value.  As a smooth, fixed
+    function of time it can be integrated by an adaptive ODE solver, and a seed
+    reproduces it exactly.  ``t`` may be a scalar or an array of sample times.
+    """
+    t = np.asarray(t, dtype=float)
+    waves = np.sin(np.multiply.outer(t, frequencies) + phases).sum(axis=-1)
+    return amplitude * np.sqrt(2.0 / frequencies.size) * waves
 
 
 def plant_rate(theta: tuple[Any, Any], phi: list[Any], applied_input: Any,

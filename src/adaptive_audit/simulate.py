@@ -32,6 +32,8 @@ from adaptive_audit.controllers import adaptation_rate, commanded_input
 from adaptive_audit.models import (
     actuator_rate,
     disturbance_signal,
+    measurement_noise,
+    noise_components,
     plant_rate,
     reference_signal,
     regressor,
@@ -40,7 +42,8 @@ from adaptive_audit.models import (
 __all__ = ["Trajectory", "simulate", "simulate_batch", "time_grid"]
 
 #: Settings every member of one batch must share (they fix the grid and solver).
-SHARED_SETTINGS = ("dt", "final_time", "method", "rtol", "atol", "basis")
+SHARED_SETTINGS = ("dt", "final_time", "method", "rtol", "atol", "basis", "noise_bandwidth",
+                   "noise_seed")
 
 _MIN_RTOL = 2.5e-14  # just above solve_ivp's floor of 100 machine epsilons
 
@@ -113,20 +116,36 @@ class Trajectory:
 
     @property
     def error(self) -> np.ndarray:
-        """Tracking error ``e = x - r``."""
+        """Tracking error ``e = x - r`` of the true state."""
         return self.x - self.reference
 
     @functools.cached_property
     def regressor(self) -> list[np.ndarray]:
-        """``phi(x)`` along the trajectory."""
+        """``phi(x)`` of the true state along the trajectory."""
         return regressor(self.config.basis, self.x)
 
     @functools.cached_property
-    def commanded_input(self) -> np.ndarray:
-        """The controller's command ``u_c``."""
+    def measurement_noise(self) -> np.ndarray:
+        """The sensor noise ``n(t)`` (zeros when ``noise_amplitude`` is 0)."""
         cfg = self.config
-        return commanded_input((self.theta_hat[:, 0], self.theta_hat[:, 1]), self.regressor,
-                               self.error, self.reference_rate, cfg.feedback_gain)
+        if cfg.noise_amplitude == 0:
+            return np.zeros_like(self.time)
+        return measurement_noise(self.time, cfg.noise_amplitude,
+                                 *noise_components(cfg.noise_bandwidth, cfg.noise_seed))
+
+    @property
+    def measured_x(self) -> np.ndarray:
+        """What the controller sees: ``x + n(t)``."""
+        return self.x + self.measurement_noise
+
+    @functools.cached_property
+    def commanded_input(self) -> np.ndarray:
+        """The controller's command ``u_c``, computed from the measured state."""
+        cfg = self.config
+        measured = self.measured_x
+        return commanded_input((self.theta_hat[:, 0], self.theta_hat[:, 1]),
+                               regressor(cfg.basis, measured), measured - self.reference,
+                               self.reference_rate, cfg.feedback_gain)
 
     @property
     def applied_input(self) -> np.ndarray:
@@ -186,10 +205,12 @@ class _LoopParameters:
     _NAMES = ("theta1", "theta2", "feedback_gain", "gamma1", "gamma2",
               "actuator_time_constant", "leakage", "e_modification", "dead_zone",
               "disturbance_amplitude", "disturbance_frequency", "reference_amplitude",
-              "reference_frequency", "state_limit")
+              "reference_frequency", "state_limit", "noise_amplitude")
 
     def __init__(self, configs: Sequence[Configuration]) -> None:
         self.basis = configs[0].basis
+        self.noisy = any(c.noise_amplitude > 0 for c in configs)
+        self.noise = noise_components(configs[0].noise_bandwidth, configs[0].noise_seed)
         for name in self._NAMES:
             setattr(self, name, np.array([getattr(c, name) for c in configs], dtype=float))
         self.projection_bound = np.array(
@@ -201,16 +222,23 @@ def _closed_loop_rate(t: float, y: np.ndarray, p: _LoopParameters, hidden: bool,
     """Right-hand side for the stacked state ``[x..., z..., a..., b...]``."""
     x, z, theta1_hat, theta2_hat = y.reshape(4, -1)
     r, r_rate = reference_signal(t, p.reference_amplitude, p.reference_frequency)
-    error = x - r
     phi = regressor(p.basis, x)
-    command = commanded_input((theta1_hat, theta2_hat), phi, error, r_rate, p.feedback_gain)
+    # The controller acts on the measured state x + n(t); the plant on the true x.
+    if p.noisy:
+        measured = x + measurement_noise(t, p.noise_amplitude, *p.noise)
+        phi_measured = regressor(p.basis, measured)
+    else:
+        measured, phi_measured = x, phi
+    error = measured - r
+    command = commanded_input((theta1_hat, theta2_hat), phi_measured, error, r_rate,
+                              p.feedback_gain)
     if hidden:
         applied, z_rate = z, actuator_rate(z, command, p.actuator_time_constant)
     else:
         applied, z_rate = command, np.zeros_like(z)
     x_rate = plant_rate((p.theta1, p.theta2), phi, applied,
                         disturbance_signal(t, p.disturbance_amplitude, p.disturbance_frequency))
-    rates = adaptation_rate((theta1_hat, theta2_hat), phi, error, (p.gamma1, p.gamma2),
+    rates = adaptation_rate((theta1_hat, theta2_hat), phi_measured, error, (p.gamma1, p.gamma2),
                             p.leakage, p.e_modification, p.dead_zone, p.projection_bound)
     out = np.stack([x_rate, z_rate, rates[0], rates[1]])
     if freeze:
