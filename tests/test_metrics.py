@@ -79,6 +79,12 @@ def test_residual_bound_is_sup_of_disturbance():
     assert residual_bound(run) == pytest.approx(0.2, abs=1e-6)
 
 
+def test_residual_bound_over_a_window_leaves_out_the_start():
+    run = simulate(Configuration(final_time=10.0), "hidden")
+    assert residual_bound(run) == pytest.approx(0.45, abs=1e-9)  # Delta(0) = 0 - u_c(0)
+    assert residual_bound(run, window=5.0) < 0.2
+
+
 # -- Section 5 ---------------------------------------------------------------------------------
 def test_problem_2_radius():
     assert ultimate_bound_radius(0.2, 4.0, 4.0) == pytest.approx(0.05, rel=1e-15)

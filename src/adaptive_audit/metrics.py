@@ -105,9 +105,18 @@ def excitation_level(trajectory: Trajectory, window: float | None = None) -> flo
     return float(np.linalg.eigvalsh(average)[0])
 
 
-def residual_bound(trajectory: Trajectory) -> float:
-    """Return the measured ``sup |Delta(t)|`` over the finite samples (Section 11)."""
-    return float(np.max(np.abs(trajectory.residual[trajectory.finite])))
+def residual_bound(trajectory: Trajectory, window: float | None = None) -> float:
+    """Return the measured ``sup |Delta(t)|`` (Section 11).
+
+    Over all finite samples, or over the trailing ``window`` seconds: the residual's
+    steady-state size, without the start-up transient (the hidden actuator starts at
+    rest while ``u_c(0) = r'(0) - k e(0)``, so ``|Delta(0)|`` grows with ``k``).
+    ``NaN`` if the window holds no finite sample.
+    """
+    mask = trajectory.finite if window is None else _trailing(trajectory, window)
+    if not mask.any():
+        return math.nan
+    return float(np.max(np.abs(trajectory.residual[mask])))
 
 
 def optimal_young_epsilon(feedback_gain: float) -> float:
