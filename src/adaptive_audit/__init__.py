@@ -6,13 +6,15 @@
 * :func:`simulate`, :func:`simulate_batch` -> :class:`Trajectory`;
 * metrics (:func:`rms_tracking_error`, :func:`ultimate_bound_radius`, ...);
 * :func:`sweep`, :func:`sweep_grid` -> :class:`SweepResult`;
-* :func:`run_case_study`, :func:`summarize` -> :class:`CaseStudy`, :class:`RunSummary`.
+* :func:`run_case_study`, :func:`summarize` -> :class:`CaseStudy`, :class:`RunSummary`;
+* :func:`audit_plant` -> :class:`StructuralAudit` (Section 10's seven questions).
 """
 
 from __future__ import annotations
 
 __version__ = "0.1.0"
 
+from adaptive_audit.audit import AuditThresholds, StructuralAudit, audit_plant
 from adaptive_audit.configuration import Configuration, Scenario, parse_assignments
 from adaptive_audit.experiments import (
     CaseStudy,
@@ -62,4 +64,7 @@ __all__ = [
     "CaseStudy",
     "run_case_study",
     "write_case_study",
+    "AuditThresholds",
+    "StructuralAudit",
+    "audit_plant",
 ]
