@@ -200,7 +200,8 @@ def audit_plant(config: Configuration | None = None,
     if trajectory is not None and config is not None and cfg != config.resolved(scenario):
         raise ValueError("`trajectory` was not simulated with `config`; pass one or the other.")
     if run.scenario is not scenario:
-        raise ValueError(f"`trajectory` is of the {run.scenario.value} plant, not {scenario.value}.")
+        raise ValueError(f"`trajectory` is of the {run.scenario.value} plant, "
+                         f"not {scenario.value}.")
     hidden = scenario is Scenario.HIDDEN
     basis = ", ".join(cfg.basis)
     monitors = _monitors(run, limits)
