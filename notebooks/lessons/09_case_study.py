@@ -1,0 +1,214 @@
+# ---
+# jupyter:
+#   jupytext:
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+# ---
+
+# %% [markdown]
+# # Case study: correct parameterization against a hidden actuator
+#
+# *Chapter 18, Lesson 5, Sections 11 and 17.*
+#
+# One adaptive controller, designed for $\dot x = \theta_1 x + \theta_2 x^3 + u$, drives
+# two plants. One is that model. The other has a first-order actuator
+# $\tau\dot z = -z + u_c$ between the command and the plant, and a disturbance
+# $d = 0.08\sin 4t$. The controller does not know about either.
+#
+# **You will** reproduce the lesson's numbers and watch the estimates move to absorb
+# the missing physics. You will sweep the actuator's time constant, the adaptation
+# gain and the feedback gain, and try the robust modifications.
+#
+# **You will learn** the five engineering consequences of Section 17, each backed
+# by a number computed here.
+#
+# **You need** notebooks 02, 03 and 08.
+
+# %%
+import matplotlib.pyplot as plt
+import numpy as np
+
+from adaptive_audit import (
+    Configuration,
+    audit_plant,
+    parameter_error_norm,
+    rms_tracking_error,
+    run_case_study,
+    sweep,
+    sweep_grid,
+)
+from adaptive_audit.audit import prediction_error
+from adaptive_audit.plotting import plot_estimates, plot_tracking
+
+# %% [markdown]
+# ## The lesson's experiment
+
+# %%
+case = run_case_study(Configuration())
+print(case.describe())
+for summary in case.summaries:
+    estimate = ", ".join(f"{v:.4f}" for v in summary.theta_hat_final)
+    print(f"{summary.scenario.value:>8}: theta_hat(20 s) = ({estimate}), "
+          f"drift {summary.drift_rate:.5f} 1/s, sup|Delta| over the run "
+          f"{summary.residual_bound:.3f}")
+
+# %%
+fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True, layout="constrained")
+plot_tracking([case.matched, case.hidden], top)
+plot_estimates([case.matched, case.hidden], bottom)
+plt.show()
+
+# %% [markdown]
+# As the lesson predicts, the matched plant tracks better: RMS 0.038922 against
+# 0.045067. The hidden plant's estimates wobble at the disturbance's frequency and
+# end further from where the matched loop put them. The estimator is doing its job
+# on a model that is wrong: a model set-membership failure, not an estimator bug.
+#
+# ## 1. Tracking convergence is no proof of parameter correctness
+#
+# Even the *matched* loop ends with $\hat\theta \approx (0.67, 0.06)$ against
+# $\theta = (0.8, -0.4)$, while tracking within a hundredth. Notebook 02 showed why:
+# this reference barely excites the parameters.
+
+# %%
+matched = case.matched
+print(f"matched: ||theta - theta_hat|| at 20 s = {parameter_error_norm(matched)[-1]:.3f}, "
+      f"max |e| over the last 5 s = {case.summaries[0].steady_state_error:.4f}")
+
+# %% [markdown]
+# ## 2. Parameter drift can be a structural diagnostic
+#
+# Sweep the actuator's time constant with the disturbance off, so that the actuator
+# is the only departure. Without it, $\tau \to 0$ recovers the matched plant. Compare
+# the estimates' drift with the matched plant's, a fixed baseline:
+
+# %%
+taus = np.geomspace(0.005, 0.4, 12)
+tau_sweep = sweep_grid(Configuration(disturbance_amplitude=0.0), "hidden",
+                       {"actuator_time_constant": taus})
+baseline = case.summaries[0].drift_rate
+print(f"matched plant: drift {baseline:.5f} 1/s")
+print(f"{'tau':>7} {'RMS e':>8} {'drift':>9}")
+for tau, rms, drift in zip(taus, tau_sweep.rms_error, tau_sweep.drift_rate):
+    print(f"{tau:>7.3f} {rms:>8.4f} {drift:>9.5f}")
+fig, ax = plt.subplots(figsize=(7, 3.5), layout="constrained")
+ax.loglog(taus, tau_sweep.drift_rate, "o-", label="hidden actuator, no d(t)")
+ax.axhline(baseline, color="k", ls="--", label="matched plant")
+ax.set(xlabel="actuator time constant tau [s]", ylabel="estimate drift rate [1/s]",
+       title="Past tau ~ 0.05 s, drift grows with the unmodelled lag")
+ax.legend()
+plt.show()
+
+# %% [markdown]
+# The diagnostic is one-sided. Below $\tau \approx 0.05$ s the drift is no larger than
+# the matched plant's, and is even smaller: a small lag only nudges the estimates,
+# and their residual trend is set by the slow excitation (notebook 02). From there
+# on it grows roughly in proportion to $\tau$, ten times the baseline at
+# $\tau = 0.4$ s. Persistent drift points at omitted physics, but its absence does
+# not prove that nothing was omitted.
+#
+# ## 3. High adaptation gain is not a substitute for model validation
+#
+# Scale the whole adaptation gain $\Gamma = \mathrm{diag}(4, 1.5)$ from a quarter to 64
+# times, in both plants.
+
+# %%
+scales = [0.25, 1.0, 4.0, 16.0, 64.0]
+results = {s: sweep([Configuration(gamma1=4 * g, gamma2=1.5 * g) for g in scales], s)
+           for s in ("matched", "hidden")}
+print(f"{'Gamma x':>8} | {'matched: max|e| 15-20 s':>24} | {'hidden: max|e| 15-20 s':>23} "
+      f"{'theta_hat(20 s)':>18}")
+for i, g in enumerate(scales):
+    estimate = ", ".join(f"{v:.2f}" for v in results["hidden"].theta_hat_final[i])
+    print(f"{g:>8} | {results['matched'].steady_state_error[i]:>24.4f} | "
+          f"{results['hidden'].steady_state_error[i]:>23.4f} {estimate:>18}")
+fig, ax = plt.subplots(figsize=(7, 3.5), layout="constrained")
+for scenario, result in results.items():
+    ax.loglog(scales, result.steady_state_error, "o-", label=scenario)
+ax.set(xlabel="adaptation gain scale", ylabel="max |e| over 15-20 s",
+       title="More adaptation helps the right model, and hurts the wrong one")
+ax.legend()
+plt.show()
+
+# %% [markdown]
+# In the matched plant, every increase of $\Gamma$ lowers the error. In the hidden
+# plant the error falls only up to about four times the lesson's gain. Beyond that it
+# grows, and at 64 times $\hat\theta_2$ runs off to several units. A faster estimator
+# follows the actuator lag and the disturbance more eagerly, and these are exactly
+# the dynamics the model leaves out.
+#
+# ## 4. Robust modifications bound symptoms, not every cause
+#
+# Leakage and projection keep the estimates in check. Do they make the hidden plant
+# acceptable? Audit each variant with the monitors of notebook 08.
+
+# %%
+variants = {"none": {}, "leakage 0.2": {"leakage": 0.2}, "leakage 1.0": {"leakage": 1.0},
+            "projection |theta_hat| <= 0.5": {"projection_bound": 0.5},
+            "e-modification 1.0": {"e_modification": 1.0}}
+print(f"{'modification':<30} {'max|theta_hat|':>14} {'RMS e':>8} {'residual est.':>14} "
+      f"{'verdict':>8}")
+for name, changes in variants.items():
+    audit = audit_plant(Configuration(gamma1=64.0, gamma2=24.0, **changes), "hidden")
+    run = audit.trajectory
+    print(f"{name:<30} {np.nanmax(np.abs(run.theta_hat)):>14.3f} "
+          f"{rms_tracking_error(run):>8.4f} "
+          f"{audit.monitors[0].value:>14.4f} {'ok' if audit.justified else 'revise':>8}")
+
+# %% [markdown]
+# This is the high-gain hidden plant of point 3 ($\Gamma$ 16 times the lesson's).
+# Leakage and projection hold the estimates down: projection by construction, a
+# strong leakage by a third. The tracking error improves a little. The e-modification
+# at this setting changes almost nothing. In every variant the residual estimate
+# stays two to four times its threshold and the verdict stays *revise*. The actuator
+# and the disturbance are still outside the model class, and no change to the
+# adaptive law puts them in.
+#
+# ## 5. Hybrid architectures allocate uncertainty to mechanisms
+#
+# A supervisory monitor is one of those mechanisms. It does not try to adapt the
+# mismatch away. It detects it. Below, the prediction error of the nominal model,
+# RMS over a sliding 2 s window, is what such a supervisor would watch.
+
+# %%
+window = 2000  # samples: 2 s at dt = 1e-3
+fig, ax = plt.subplots(figsize=(8, 3.5), layout="constrained")
+threshold = audit_plant(Configuration(), "matched").thresholds.residual_estimate
+for run in (case.matched, case.hidden):
+    error = prediction_error(run)
+    running = np.sqrt(np.convolve(error**2, np.ones(window) / window, mode="valid"))
+    times = run.time[window - 1:]
+    ax.semilogy(times, running, label=run.scenario.value)
+    alarm = running > threshold
+    quiet_from = times[np.flatnonzero(alarm)[-1]] if alarm[-1] == 0 else None
+    late = times > 8.0  # after the start-up transient
+    print(f"{run.scenario.value:>8}: "
+          + (f"quiet from t = {quiet_from:.1f} s on" if quiet_from is not None else
+             "alarmed to the end")
+          + f"; after 8 s the running estimate ranges {running[late].min():.3f} to "
+            f"{running[late].max():.3f} (threshold {threshold})")
+ax.axhline(threshold, color="k", ls="--", label="threshold")
+ax.set(xlabel="time [s]", ylabel="RMS prediction error, 2 s window",
+       title="A supervisor watching the nominal model's prediction error")
+ax.legend()
+plt.show()
+
+# %% [markdown]
+# In a hybrid design, this flag would hand control to a mechanism built for the
+# uncertainty it reveals: an actuator model in the nominal controller, a disturbance
+# observer, saturation logic, or a safe backup controller. It would not be left to
+# an estimator that can only move two coefficients of $x$ and $x^3$.
+#
+# ## Summary
+#
+# 1. The matched loop tracks while its estimates stay far from $\theta$: tracking is
+#    no proof of parameter correctness.
+# 2. Past a few hundredths of a second, drift grows with the unmodelled lag: a
+#    one-sided diagnostic.
+# 3. Raising $\Gamma$ helps the right model and, past a point, hurts the wrong one.
+# 4. Leakage, projection and e-modification bound the estimates, but the audit still
+#    says *revise*.
+# 5. A supervisor watching the nominal model's prediction error separates the two
+#    plants once the start-up transient has passed. Detection belongs to the architecture, not to the
+#    adaptive law.
