@@ -125,7 +125,8 @@ def test_out_of_range_values_name_the_field(name, value):
         Configuration(**{name: value})
 
 
-FLOAT_FIELDS = [n for n in Configuration.names() if n not in ("basis", "method", "noise_seed")]
+TEXT_FIELDS = ("basis", "method", "unmodeled_term")
+FLOAT_FIELDS = [n for n in Configuration.names() if n not in (*TEXT_FIELDS, "noise_seed")]
 
 
 @given(name=st.sampled_from(FLOAT_FIELDS), value=st.sampled_from([math.nan, math.inf, -math.inf]))
@@ -134,7 +135,8 @@ def test_non_finite_values_are_rejected(name, value):
         Configuration(**{name: value})
 
 
-@given(name=st.sampled_from([n for n in Configuration.names() if n not in ("basis", "method")]),
+@given(name=st.sampled_from([n for n in Configuration.names()
+                            if n not in ("basis", "method", "unmodeled_term")]),
        text=st.text(alphabet="abcxyz!?", min_size=1, max_size=6))
 def test_non_numeric_text_is_rejected(name, text):
     # The alphabet cannot spell a float ("nan", "inf") nor "none".

@@ -55,3 +55,20 @@ def test_basis_functions_agree_numerically_and_symbolically(name):
     numeric = regressor((name,), values)[0]
     symbolic = [float(expression.subs(x, v)) for v in values]
     np.testing.assert_allclose(numeric, symbolic, rtol=1e-14, atol=1e-15)
+
+
+def test_fit_in_basis_by_hand():
+    from adaptive_audit.models import fit_in_basis
+
+    inside = fit_in_basis(lambda x: 0.8 * x - 0.4 * x**3, ("x", "x^3"), (-1.0, 1.0))
+    np.testing.assert_allclose(inside.coefficients, [0.8, -0.4], atol=1e-12)
+    assert inside.sup_residual < 1e-12
+    # x^2 is even and the basis odd: on a symmetric grid the best fit is zero, so the
+    # whole term, up to max x^2 = 1, is residual.
+    outside = fit_in_basis(lambda x: x**2, ("x", "x^3"), (-1.0, 1.0))
+    np.testing.assert_allclose(outside.coefficients, [0.0, 0.0], atol=1e-12)
+    assert outside.sup_residual == pytest.approx(1.0)
+    # mean of x^4 is 1/5, up to the grid end points weighing 1/(2N) each
+    assert outside.rms_residual == pytest.approx(np.sqrt(1 / 5), rel=5e-3)
+    with pytest.raises(ValueError, match="`domain` must be"):
+        fit_in_basis(np.sin, ("x",), (1.0, -1.0))

@@ -261,3 +261,21 @@ def test_noise_seed_selects_the_noise():
                         "matched").measurement_noise for s in (1, 1, 2))
     np.testing.assert_array_equal(a, b)
     assert not np.allclose(a, c)
+
+
+# -- a plant term outside the basis --------------------------------------------------------------
+def test_unmodeled_term_enters_the_plant_and_the_residual():
+    cfg = Configuration(unmodeled_coefficient=0.5, unmodeled_term="x^2", final_time=3.0)
+    run = simulate(cfg, "matched")
+    np.testing.assert_allclose(run.residual, 0.5 * run.x**2, atol=1e-15)
+    # x' = theta^T phi + u_c + 0.5 x^2, checked by central differences
+    u = run.commanded_input
+    rate = np.gradient(run.x, run.time)
+    expected = 0.8 * run.x - 0.4 * run.x**3 + u + 0.5 * run.x**2
+    np.testing.assert_allclose(rate[5:-5], expected[5:-5], atol=2e-4)
+    assert not np.allclose(run.x, simulate(Configuration(final_time=3.0), "matched").x)
+
+
+def test_unmodeled_term_must_be_a_known_function():
+    with pytest.raises(ValueError, match="`unmodeled_term` must be one of 1, x"):
+        Configuration(unmodeled_term="x^7")

@@ -80,7 +80,7 @@ _OPTIONAL = {
     "disturbance_amplitude": "the scenario's default: 0 (matched) or 0.08 (hidden)",
     "projection_bound": "no projection",
 }
-_NON_NUMERIC = {"basis", "method", "noise_seed"}
+_NON_NUMERIC = {"basis", "method", "noise_seed", "unmodeled_term"}
 
 
 @dataclass(frozen=True)
@@ -135,6 +135,10 @@ class Configuration:
     basis : tuple of str
         The regressor ``phi(x)`` as two names from
         :data:`adaptive_audit.models.BASIS_FUNCTIONS` (lesson: ``("x", "x^3")``).
+    unmodeled_coefficient, unmodeled_term
+        A term ``c psi(x)`` of the true plant outside the controller's basis
+        (``psi`` named from ``BASIS_FUNCTIONS``); 0 keeps the plant in the model
+        class.  It is part of the residual ``Delta``.
     method, rtol, atol
         ``solve_ivp`` method and tolerances; the defaults reproduce the lesson's
         RK4 figures to all printed digits.
@@ -176,6 +180,8 @@ class Configuration:
     noise_bandwidth: float = 50.0
     noise_seed: int = 0
     basis: tuple[str, str] = ("x", "x^3")
+    unmodeled_coefficient: float = 0.0
+    unmodeled_term: str = "x^2"
     method: str = "DOP853"
     rtol: float = 1e-10
     atol: float = 1e-12
@@ -241,6 +247,9 @@ class Configuration:
         if basis is None or len(basis) != 2 or any(b not in BASIS_FUNCTIONS for b in basis):
             raise ValueError(f"`basis` must be two of {allowed}; got {self.basis!r}.")
         object.__setattr__(self, "basis", basis)
+        if self.unmodeled_term not in BASIS_FUNCTIONS:
+            raise ValueError(f"`unmodeled_term` must be one of {allowed}; "
+                             f"got {self.unmodeled_term!r}.")
 
     @property
     def sample_count(self) -> int:
@@ -312,7 +321,7 @@ def parse_assignments(assignments: Iterable[str], base: Configuration | None = N
 def _parse_value(name: str, raw: str) -> Any:
     if name == "basis":
         return tuple(part.strip() for part in raw.split(","))
-    if name == "method":
+    if name in ("method", "unmodeled_term"):
         return raw
     if name == "noise_seed":
         try:

@@ -13,6 +13,7 @@ where the applied input ``v`` is either the command itself (matched) or the stat
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -27,6 +28,8 @@ __all__ = [
     "noise_components",
     "measurement_noise",
     "NOISE_COMPONENTS",
+    "BasisFit",
+    "fit_in_basis",
 ]
 
 #: Number of sinusoids in the band-limited measurement noise.
@@ -69,6 +72,51 @@ def regressor(basis: tuple[str, ...], x: Any, module: Any = np) -> list[Any]:
     [2.0, 8.0]
     """
     return [BASIS_FUNCTIONS[name](module, x) for name in basis]
+
+
+@dataclass(frozen=True)
+class BasisFit:
+    """The least-squares fit of a function by the regressor over a domain.
+
+    Attributes
+    ----------
+    coefficients : tuple of float
+        Best ``theta`` for the basis.
+    sup_residual, rms_residual : float
+        ``max |f - theta^T phi|`` and its RMS over the domain's sample points: what
+        no choice of the parameters can represent.
+    """
+
+    coefficients: tuple[float, ...]
+    sup_residual: float
+    rms_residual: float
+
+
+def fit_in_basis(function: Callable[[np.ndarray], np.ndarray], basis: tuple[str, ...],
+                 domain: tuple[float, float], samples: int = 801) -> BasisFit:
+    """Fit ``function`` by ``theta^T phi(x)`` on ``samples`` points of ``domain`` (Section 1).
+
+    A plant inside the model class ``P`` leaves no residual; a term outside the
+    span of the basis leaves one that no adaptation can remove.
+
+    Examples
+    --------
+    >>> fit = fit_in_basis(lambda x: 0.8 * x - 0.4 * x**3, ("x", "x^3"), (-2.0, 2.0))
+    >>> [round(c, 12) for c in fit.coefficients], fit.sup_residual < 1e-12
+    ([0.8, -0.4], True)
+    """
+    low, high = domain
+    if not (np.isfinite(low) and np.isfinite(high) and low < high):
+        raise ValueError(f"`domain` must be (low, high) with low < high; got {domain!r}.")
+    if samples < len(basis) + 1:
+        raise ValueError(f"`samples` must exceed the basis size; got {samples!r}.")
+    x = np.linspace(low, high, samples)
+    design = np.column_stack(regressor(basis, x))
+    target = np.asarray(function(x), dtype=float)
+    coefficients, *_ = np.linalg.lstsq(design, target, rcond=None)
+    residual = target - design @ coefficients
+    return BasisFit(tuple(float(c) for c in coefficients), float(np.max(np.abs(residual))),
+                    float(np.sqrt(np.mean(residual**2))))
 
 
 def reference_signal(t: Any, amplitude: Any, frequency: Any) -> tuple[Any, Any]:

@@ -57,7 +57,7 @@ PORT_PARAMETERS = ("dt", "final_time", "theta1", "theta2", "feedback_gain", "gam
 # Settings of the library's own model that the ports do not have; they must keep
 # their defaults in a comparison.
 _LIBRARY_ONLY = ("e_modification", "dead_zone", "projection_bound", "basis",
-                 "noise_amplitude")
+                 "noise_amplitude", "unmodeled_coefficient")
 
 _STDERR_TAIL = 2000
 

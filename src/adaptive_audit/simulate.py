@@ -43,7 +43,7 @@ __all__ = ["Trajectory", "simulate", "simulate_batch", "time_grid"]
 
 #: Settings every member of one batch must share (they fix the grid and solver).
 SHARED_SETTINGS = ("dt", "final_time", "method", "rtol", "atol", "basis", "noise_bandwidth",
-                   "noise_seed")
+                   "noise_seed", "unmodeled_term")
 
 _MIN_RTOL = 2.5e-14  # just above solve_ivp's floor of 100 machine epsilons
 
@@ -159,9 +159,19 @@ class Trajectory:
         return disturbance_signal(self.time, cfg.disturbance_amplitude, cfg.disturbance_frequency)
 
     @property
+    def unmodeled_term(self) -> np.ndarray:
+        """``c psi(x)``, the true plant's term outside the basis (zeros when ``c = 0``)."""
+        cfg = self.config
+        return cfg.unmodeled_coefficient * regressor((cfg.unmodeled_term,), self.x)[0]
+
+    @property
     def residual(self) -> np.ndarray:
-        """``Delta = (v - u_c) + d``: what the nominal proof ignores (Section 11, Problem 5)."""
-        return self.applied_input - self.commanded_input + self.disturbance
+        """``Delta = (v - u_c) + d + c psi(x)``: what the nominal proof ignores.
+
+        The actuator's lag, the disturbance, and any plant term outside the basis
+        (Section 11, Problem 5).
+        """
+        return self.applied_input - self.commanded_input + self.disturbance + self.unmodeled_term
 
     @property
     def parameter_error(self) -> np.ndarray:
@@ -205,10 +215,12 @@ class _LoopParameters:
     _NAMES = ("theta1", "theta2", "feedback_gain", "gamma1", "gamma2",
               "actuator_time_constant", "leakage", "e_modification", "dead_zone",
               "disturbance_amplitude", "disturbance_frequency", "reference_amplitude",
-              "reference_frequency", "state_limit", "noise_amplitude")
+              "reference_frequency", "state_limit", "noise_amplitude",
+              "unmodeled_coefficient")
 
     def __init__(self, configs: Sequence[Configuration]) -> None:
         self.basis = configs[0].basis
+        self.unmodeled = configs[0].unmodeled_term
         self.noisy = any(c.noise_amplitude > 0 for c in configs)
         self.noise = noise_components(configs[0].noise_bandwidth, configs[0].noise_seed)
         for name in self._NAMES:
@@ -236,8 +248,11 @@ def _closed_loop_rate(t: float, y: np.ndarray, p: _LoopParameters, hidden: bool,
         applied, z_rate = z, actuator_rate(z, command, p.actuator_time_constant)
     else:
         applied, z_rate = command, np.zeros_like(z)
+    # The true plant may hold a term c psi(x) outside the controller's basis.
+    outside = p.unmodeled_coefficient * regressor((p.unmodeled,), x)[0]
     x_rate = plant_rate((p.theta1, p.theta2), phi, applied,
-                        disturbance_signal(t, p.disturbance_amplitude, p.disturbance_frequency))
+                        disturbance_signal(t, p.disturbance_amplitude, p.disturbance_frequency)
+                        + outside)
     rates = adaptation_rate((theta1_hat, theta2_hat), phi_measured, error, (p.gamma1, p.gamma2),
                             p.leakage, p.e_modification, p.dead_zone, p.projection_bound)
     out = np.stack([x_rate, z_rate, rates[0], rates[1]])
