@@ -1,0 +1,37 @@
+"""Section 8: identical histories, opposite needs (closed-form checks)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from adaptive_audit.indistinguishability import CONTROLLERS, simulate_plant_pair
+
+
+@pytest.mark.parametrize("name", list(CONTROLLERS))
+def test_histories_agree_until_the_switch(name):
+    run = simulate_plant_pair(name)
+    assert run.history_gap == 0.0
+
+
+def test_no_controller_stabilizes_both_plants():
+    outcomes = {name: simulate_plant_pair(name).diverged for name in CONTROLLERS}
+    assert outcomes == {"assume b = +1": (False, True), "assume b = -1": (True, True),
+                        "flip the sign at T": (True, False)}
+
+
+def test_closed_form_before_and_after_the_switch():
+    # "assume b = +1" on P1: x' = (a - k) x = -2 x, so x = 0.5 exp(-2 t) throughout.
+    # On P2 after T = 5 the loop is x' = (a + k) x = 4 x from x(5) = 0.5 exp(-10).
+    run = simulate_plant_pair("assume b = +1")
+    np.testing.assert_allclose(run.x1, 0.5 * np.exp(-2 * run.time), rtol=1e-7, atol=1e-12)
+    after = (run.time > 5) & np.isfinite(run.x2)
+    expected = 0.5 * np.exp(-10) * np.exp(4 * (run.time[after] - 5))
+    np.testing.assert_allclose(run.x2[after], expected, rtol=1e-6)
+
+
+def test_bad_arguments():
+    with pytest.raises(ValueError, match="unknown controller `guess`"):
+        simulate_plant_pair("guess")
+    with pytest.raises(ValueError, match="`switch_time` must lie in"):
+        simulate_plant_pair("assume b = +1", switch_time=20.0)
