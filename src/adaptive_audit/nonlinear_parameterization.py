@@ -1,4 +1,4 @@
-"""Uncertainty that is not linear in the parameter: ``sin(theta x)`` and ``exp(theta x)`` (Section 7).
+"""Uncertainty nonlinear in the parameter: sin(theta x) and exp(theta x) (Section 7).
 
 For ``f(x, theta)`` nonlinear in ``theta``, the estimation mismatch is, by the
 mean-value theorem, ``f(x, theta) - f(x, theta_hat) = df/dtheta(x, xi) (theta -
