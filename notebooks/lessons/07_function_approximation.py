@@ -1,0 +1,143 @@
+# ---
+# jupyter:
+#   jupytext:
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+# ---
+
+# %% [markdown]
+# # Function approximation moves the assumptions; it does not remove them
+#
+# *Chapter 18, Lesson 5, Section 9 and Problem 6.*
+#
+# A network of basis functions can approximate any continuous nonlinearity, *on a
+# compact set* $\Omega$:
+# $f(x) = W^{*T}\sigma(x) + \varepsilon(x)$ with $\sup_\Omega|\varepsilon| \le \bar\varepsilon$.
+# Adapting $\hat W$ restores linearity in the unknowns, so the proof of Section 4
+# goes through with $\varepsilon$ as the residual of Section 5. The approximation
+# guarantee, however, holds only on $\Omega$.
+#
+# **You will** fit a Gaussian RBF network (Sanner and Slotine) to an unknown plant
+# nonlinearity and adapt it online. You will then send the reference outside the
+# network's domain, and add a mechanism that keeps the state inside.
+#
+# **You will learn** which assumptions remain when $f$ is "learned": a domain, a
+# residual bound, and a way to stay in the domain. Problem 6 asks exactly this.
+#
+# **You need** notebook 03 (residuals and ultimate bounds).
+
+# %%
+import matplotlib.pyplot as plt
+import numpy as np
+
+from adaptive_audit import ultimate_bound_radius
+from adaptive_audit.approximation import GaussianNetwork, best_weights, simulate_rbf_control
+
+
+def plant(x):
+    """The nonlinearity the controller does not know."""
+    return np.sin(2 * x) + 0.25 * x**3
+
+
+network = GaussianNetwork.on_domain((-2.0, 2.0), 15)  # Omega = [-2, 2], as in Problem 6
+
+# %% [markdown]
+# ## How well the network can represent $f$
+#
+# The best weights $W^*$ (least squares on $\Omega$) leave the residual
+# $\bar\varepsilon$. Inside $\Omega$ it is small. Outside it, the Gaussians fade and
+# the fit is worthless.
+
+# %%
+weights, eps_bar = best_weights(network, plant)
+x = np.linspace(-3.5, 3.5, 701)
+fit = network.features(x) @ weights
+inside = (x >= -2) & (x <= 2)
+print(f"eps_bar on Omega = {eps_bar:.4f};  max |f - fit| on 2 < |x| < 3.5: "
+      f"{np.max(np.abs(plant(x) - fit)[~inside]):.2f}")
+for count in (8, 15, 30):
+    print(f"{count:>3} Gaussians: eps_bar = "
+          f"{best_weights(GaussianNetwork.on_domain((-2.0, 2.0), count), plant)[1]:.4f}")
+
+# %%
+fig, ax = plt.subplots(figsize=(8, 3.5), layout="constrained")
+ax.plot(x, plant(x), "k", lw=2, label="f(x) = sin 2x + x^3/4")
+ax.plot(x, fit, "--", label="W*^T sigma(x), 15 Gaussians")
+ax.axvspan(-2, 2, color="tab:green", alpha=0.08, label="Omega")
+ax.set(xlabel="x", ylabel="f", title="Accurate on Omega, meaningless outside")
+ax.legend()
+plt.show()
+
+# %% [markdown]
+# ## Adapting online, inside $\Omega$
+#
+# The controller is $u = -\hat W^T\sigma(x) + \dot r - k e$, with
+# $\dot{\hat W} = \Gamma\sigma(x)e$, $k = 3$ and $\hat W(0) = 0$. With $r = 1.5\sin 0.5t$
+# the state stays in $\Omega$. Section 5's argument, with $\Delta = \varepsilon$,
+# predicts an ultimate bound $\rho = \bar\varepsilon/k$:
+
+# %%
+inside_run = simulate_rbf_control(plant, network, reference_amplitude=1.5)
+rho = ultimate_bound_radius(eps_bar, 3.0)
+late = inside_run.time > 30
+print(f"stayed in Omega: {bool(inside_run.inside.all())};  max |e| over 30-40 s = "
+      f"{np.max(np.abs(inside_run.error[late])):.4f};  rho = eps_bar / k = {rho:.4f}")
+
+# %% [markdown]
+# The bound holds, and the loop is practically stable: bounded error, not zero error.
+#
+# ## Sending the reference outside $\Omega$
+#
+# With $r = 3\sin 0.5t$ the state must go to $|x| = 3$. There the network contributes
+# almost nothing, and the cubic term $x^3/4$ meets only the linear feedback. The
+# residual bound of the proof no longer holds, and neither does the conclusion:
+
+# %%
+outside_run = simulate_rbf_control(plant, network, reference_amplitude=3.0)
+print(f"diverged: {outside_run.diverged} at t = {outside_run.divergence_time:.2f} s;  "
+      f"time spent in Omega before: "
+      f"{np.mean(outside_run.inside[np.isfinite(outside_run.x)]):.0%}")
+
+# %% [markdown]
+# ## A mechanism that keeps the state in $\Omega$
+#
+# Problem 6's answer asks for an invariant-set argument, constraints, or a backup
+# controller. The simplest mechanism acts on the reference. A *governor* passes the
+# controller $r_s = R\tanh(r/R)$ with $R = 1.8 < 2$, and the exact derivative of that,
+# so the state is never asked to leave $\Omega$.
+
+# %%
+governed = simulate_rbf_control(plant, network, reference_amplitude=3.0, governor_radius=1.8)
+late = governed.time > 30
+print(f"diverged: {governed.diverged};  stayed in Omega: {bool(governed.inside.all())};  "
+      f"max |x| = {np.nanmax(np.abs(governed.x)):.3f};  max |x - r_s| over 30-40 s = "
+      f"{np.max(np.abs(governed.error[late])):.4f}")
+
+# %%
+fig, ax = plt.subplots(figsize=(8, 3.8), layout="constrained")
+ax.plot(governed.time, 3.0 * np.sin(0.5 * governed.time), "k:", label="requested r = 3 sin 0.5t")
+ax.plot(outside_run.time, outside_run.x, label="no governor (diverges)")
+ax.plot(governed.time, governed.x, label="with governor R = 1.8")
+ax.axhspan(-2, 2, color="tab:green", alpha=0.08, label="Omega")
+ax.set(xlabel="time [s]", ylabel="x", ylim=(-4, 4),
+       title="Leaving the approximation domain, and staying in it")
+ax.legend(fontsize="small", loc="lower left")
+plt.show()
+
+# %% [markdown]
+# The governor trades tracking of the requested reference for a guarantee that
+# holds. The closed loop tracks what the network can certify, not what was asked.
+#
+# ## Summary
+#
+# * A universal approximator needs a **domain** $\Omega$ and gives a **residual
+#   bound** $\bar\varepsilon$ on it: 0.084 here with 15 Gaussians, smaller with more.
+# * Inside $\Omega$ the adaptive loop is practically stable, with
+#   $|e| \lesssim \bar\varepsilon/k$.
+# * Outside, the residual is as large as $f$ itself, and the proof's inequality
+#   fails: the state escapes.
+# * So a complete design needs a **mechanism that keeps the state in $\Omega$**: a
+#   governor, state constraints, or a backup controller. That is the answer to
+#   Problem 6. The structure, in the domain, the features and the input channel, is
+#   still assumed, only in a different place.
