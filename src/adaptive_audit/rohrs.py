@@ -1,0 +1,90 @@
+"""The Rohrs et al. (1985) counterexample: unmodelled fast dynamics (Section 6).
+
+The adaptive controller is designed for a first-order plant and the reference
+model ``y_m = 3/(s+3) r``. The true plant has two fast, well-damped poles that the
+design omits:
+
+    G(s) = 2/(s+1) * 229/(s^2 + 30 s + 229).
+
+The control is ``u = k_r r + k_y y``, with the gradient updates of unit gain
+``k_r' = -gamma e r`` and ``k_y' = -gamma e y`` (``e = y - y_m``) from
+``k_r(0) = 1.14``, ``k_y(0) = -0.65``. A constant reference ``r = 0.3`` adapts
+well. ``r = 0.3 + 1.85 sin 16.1 t`` excites the loop near the frequency where the
+unmodelled poles add their phase lag, ``k_y`` drifts, and the loop goes unstable.
+
+The plant is realised in controllable canonical form: ``(s+1)(s^2+30s+229) =
+s^3 + 31 s^2 + 259 s + 229`` and ``y = 458 x_1``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+__all__ = ["RohrsRun", "simulate_rohrs", "plant_frequency_response"]
+
+_DENOMINATOR = (31.0, 259.0, 229.0)  # s^3 + 31 s^2 + 259 s + 229
+_NUMERATOR = 458.0  # 2 * 229
+
+
+@dataclass(frozen=True, eq=False)
+class RohrsRun:
+    """One run: time, output ``y``, model output ``y_m``, gains ``k_r, k_y``."""
+
+    time: np.ndarray
+    y: np.ndarray
+    model_output: np.ndarray
+    k_r: np.ndarray
+    k_y: np.ndarray
+    diverged: bool
+    divergence_time: float | None
+
+    @property
+    def error(self) -> np.ndarray:
+        return self.y - self.model_output
+
+
+def plant_frequency_response(frequency: float | np.ndarray) -> np.ndarray:
+    """``G(j w)`` of the true plant, for the phase-lag argument."""
+    s = 1j * np.asarray(frequency, dtype=float)
+    return 2.0 / (s + 1.0) * 229.0 / (s**2 + 30.0 * s + 229.0)
+
+
+def simulate_rohrs(offset: float = 0.3, amplitude: float = 1.85, frequency: float = 16.1, *,
+                   gamma: float = 1.0, k_r0: float = 1.14, k_y0: float = -0.65,
+                   final_time: float = 100.0, dt: float = 0.01,
+                   output_limit: float = 20.0) -> RohrsRun:
+    """Simulate the Rohrs loop with ``r = offset + amplitude sin(frequency t)``.
+
+    The run stops when ``|y|`` reaches ``output_limit`` (diverged).
+    """
+    for label, value in (("gamma", gamma), ("final_time", final_time), ("dt", dt),
+                         ("output_limit", output_limit)):
+        if not (math.isfinite(value) and value > 0):
+            raise ValueError(f"`{label}` must be positive; got {value!r}.")
+    a2, a1, a0 = _DENOMINATOR
+
+    def rate(t: float, s: np.ndarray) -> list[float]:
+        x1, x2, x3, ym, kr, ky = s
+        r = offset + amplitude * math.sin(frequency * t)
+        y = _NUMERATOR * x1
+        u = kr * r + ky * y
+        e = y - ym
+        return [x2, x3, -a0 * x1 - a1 * x2 - a2 * x3 + u, -3.0 * ym + 3.0 * r,
+                -gamma * e * r, -gamma * e * y]
+
+    def escape(t: float, s: np.ndarray) -> float:
+        return abs(_NUMERATOR * s[0]) - output_limit
+
+    escape.terminal = True  # type: ignore[attr-defined]
+    grid = np.linspace(0.0, final_time, round(final_time / dt) + 1)
+    solution = solve_ivp(rate, (0.0, final_time), [0, 0, 0, 0, k_r0, k_y0], t_eval=grid,
+                         events=escape, rtol=1e-8, atol=1e-10, max_step=0.02)
+    values = np.full((6, grid.size), math.nan)
+    values[:, : solution.y.shape[1]] = solution.y
+    diverged = solution.status == 1
+    return RohrsRun(grid, _NUMERATOR * values[0], values[3], values[4], values[5], diverged,
+                    float(solution.t_events[0][0]) if diverged else None)
