@@ -1,0 +1,119 @@
+"""Unmatched uncertainty: Problem 3's plant and adaptive backstepping (Section 6).
+
+The plant ``x1' = x2 + theta x1^2``, ``x2' = u`` has its unknown term in the first
+equation and the input in the second: a one-step cancellation at the input cannot
+remove ``theta x1^2``.  It is in strict-feedback form, though, so ``x2`` can serve as
+a virtual control.  With ``z1 = x1 - r`` and the tuning-function design (Krstic,
+Kanellakopoulos and Kokotovic, 1992):
+
+    alpha = -c1 z1 - theta_hat x1^2 + r'            (virtual control)
+    z2 = x2 - alpha
+    tau = z1 x1^2 - z2 (d alpha / d x1) x1^2        (tuning function)
+    theta_hat' = gamma tau
+    u = -z1 - c2 z2 + (d alpha/d x1)(x2 + theta_hat x1^2) + (d alpha/d theta_hat) gamma tau
+        + c1 r' + r''
+
+with ``d alpha/d x1 = -c1 - 2 theta_hat x1`` and ``d alpha/d theta_hat = -x1^2``.  Then
+``V = z1^2/2 + z2^2/2 + theta_tilde^2/(2 gamma)`` has ``V' = -c1 z1^2 - c2 z2^2``.
+
+The *naive* design treats the plant as if the unknown term sat in the input's
+equation: ``u = -theta_hat x1^2 - k1 z1 - k2 x2 + r''``, with ``theta_hat' = gamma
+x1^2 z1``.  The term it cancels is not where ``theta`` acts.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+__all__ = ["BacksteppingRun", "simulate_strict_feedback"]
+
+DESIGNS = ("backstepping", "naive")
+
+
+@dataclass(frozen=True, eq=False)
+class BacksteppingRun:
+    """One run on Problem 3's plant.
+
+    ``lyapunov`` is ``z1^2/2 + z2^2/2 + theta_tilde^2/(2 gamma)`` for the backstepping
+    design (NaN for the naive one, which has no such function).
+    """
+
+    design: str
+    time: np.ndarray
+    x1: np.ndarray
+    x2: np.ndarray
+    theta_hat: np.ndarray
+    reference: np.ndarray
+    z1: np.ndarray
+    z2: np.ndarray
+    lyapunov: np.ndarray
+    diverged: bool
+    divergence_time: float | None
+    c1: float
+    c2: float
+
+
+def simulate_strict_feedback(design: str = "backstepping", *, theta: float = 1.0,
+                             gamma: float = 2.0, c1: float = 2.0, c2: float = 2.0,
+                             x0: tuple[float, float] = (1.5, 0.0), theta_hat0: float = 0.0,
+                             reference_amplitude: float = 0.5,
+                             reference_frequency: float = 0.5, final_time: float = 20.0,
+                             dt: float = 0.001, state_limit: float = 50.0) -> BacksteppingRun:
+    """Simulate ``design`` ("backstepping" or "naive") on ``x1' = x2 + theta x1^2, x2' = u``.
+
+    For "naive", ``c1`` and ``c2`` are the gains ``k1``, ``k2``.
+    """
+    if design not in DESIGNS:
+        raise ValueError(f"unknown design `{design}`; allowed: {', '.join(DESIGNS)}.")
+    for label, value in (("gamma", gamma), ("c1", c1), ("c2", c2), ("final_time", final_time),
+                         ("dt", dt), ("state_limit", state_limit)):
+        if not (math.isfinite(value) and value > 0):
+            raise ValueError(f"`{label}` must be positive; got {value!r}.")
+    a, w = reference_amplitude, reference_frequency
+
+    def reference(t):
+        return (a * np.sin(w * t), a * w * np.cos(w * t), -a * w * w * np.sin(w * t))
+
+    def signals(t, x1, x2, estimate):
+        r, r1, r2 = reference(t)
+        z1 = x1 - r
+        alpha = -c1 * z1 - estimate * x1**2 + r1
+        z2 = x2 - alpha
+        d_alpha_dx1 = -c1 - 2 * estimate * x1
+        tau = z1 * x1**2 - z2 * d_alpha_dx1 * x1**2
+        return r, r1, r2, z1, z2, d_alpha_dx1, tau
+
+    def rate(t: float, s: np.ndarray) -> list[float]:
+        x1, x2, estimate = s
+        _, r1, r2, z1, z2, d_alpha_dx1, tau = signals(t, x1, x2, estimate)
+        if design == "backstepping":
+            u = (-z1 - c2 * z2 + d_alpha_dx1 * (x2 + estimate * x1**2)
+                 - x1**2 * gamma * tau + c1 * r1 + r2)
+            estimate_rate = gamma * tau
+        else:
+            u = -estimate * x1**2 - c1 * z1 - c2 * (x2 - r1) + r2
+            estimate_rate = gamma * x1**2 * z1
+        return [x2 + theta * x1**2, u, estimate_rate]
+
+    def escape(t: float, s: np.ndarray) -> float:
+        # x1 carries theta x1^2 and can escape in finite time; x2 is driven hard by
+        # design at first, so the limit watches x1.
+        return abs(s[0]) - state_limit
+
+    escape.terminal = True  # type: ignore[attr-defined]
+    grid = np.linspace(0.0, final_time, round(final_time / dt) + 1)
+    solution = solve_ivp(rate, (0.0, final_time), [x0[0], x0[1], theta_hat0], t_eval=grid,
+                         events=escape, rtol=1e-10, atol=1e-12)
+    values = np.full((3, grid.size), math.nan)
+    values[:, : solution.y.shape[1]] = solution.y
+    x1, x2, estimate = values
+    r, _, _, z1, z2, _, _ = signals(grid, x1, x2, estimate)
+    lyapunov = (0.5 * z1**2 + 0.5 * z2**2 + 0.5 * (theta - estimate) ** 2 / gamma
+                if design == "backstepping" else np.full(grid.size, math.nan))
+    diverged = solution.status == 1
+    return BacksteppingRun(design, grid, x1, x2, estimate, r, z1, z2, lyapunov, diverged,
+                           float(solution.t_events[0][0]) if diverged else None, c1, c2)
