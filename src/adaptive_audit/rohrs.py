@@ -55,16 +55,21 @@ def plant_frequency_response(frequency: float | np.ndarray) -> np.ndarray:
 
 def simulate_rohrs(offset: float = 0.3, amplitude: float = 1.85, frequency: float = 16.1, *,
                    gamma: float = 1.0, k_r0: float = 1.14, k_y0: float = -0.65,
+                   leakage: float = 0.0,
                    final_time: float = 100.0, dt: float = 0.01,
                    output_limit: float = 20.0) -> RohrsRun:
     """Simulate the Rohrs loop with ``r = offset + amplitude sin(frequency t)``.
 
-    The run stops when ``|y|`` reaches ``output_limit`` (diverged).
+    The run stops when ``|y|`` reaches ``output_limit`` (diverged).  ``leakage``
+    ``sigma`` adds the sigma-modification ``-sigma (k - k(0))`` to both updates, which
+    pulls the gains back toward their initial values instead of toward zero.
     """
     for label, value in (("gamma", gamma), ("final_time", final_time), ("dt", dt),
                          ("output_limit", output_limit)):
         if not (math.isfinite(value) and value > 0):
             raise ValueError(f"`{label}` must be positive; got {value!r}.")
+    if not (math.isfinite(leakage) and leakage >= 0):
+        raise ValueError(f"`leakage` must be >= 0; got {leakage!r}.")
     a2, a1, a0 = _DENOMINATOR
 
     def rate(t: float, s: np.ndarray) -> list[float]:
@@ -74,7 +79,7 @@ def simulate_rohrs(offset: float = 0.3, amplitude: float = 1.85, frequency: floa
         u = kr * r + ky * y
         e = y - ym
         return [x2, x3, -a0 * x1 - a1 * x2 - a2 * x3 + u, -3.0 * ym + 3.0 * r,
-                -gamma * e * r, -gamma * e * y]
+                -gamma * e * r - leakage * (kr - k_r0), -gamma * e * y - leakage * (ky - k_y0)]
 
     def escape(t: float, s: np.ndarray) -> float:
         return abs(_NUMERATOR * s[0]) - output_limit
