@@ -48,3 +48,13 @@ def test_naive_cancellation_at_the_input_fails(start):
 def test_unknown_design():
     with pytest.raises(ValueError, match="unknown design `mrac`; allowed: backstepping, naive"):
         simulate_strict_feedback("mrac")
+
+
+def test_actuator_aware_design_restores_the_lyapunov_identity():
+    from adaptive_audit.backstepping import simulate_actuator_aware
+
+    run = simulate_actuator_aware()
+    assert not run.diverged
+    assert np.all(np.diff(run.lyapunov) <= 1e-9)
+    dissipated = simpson(3.0 * run.z1**2 + 3.0 * run.z2**2, x=run.time)
+    assert run.lyapunov[0] - run.lyapunov[-1] == pytest.approx(dissipated, rel=1e-6)

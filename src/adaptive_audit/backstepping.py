@@ -29,7 +29,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_ivp
 
-__all__ = ["BacksteppingRun", "simulate_strict_feedback"]
+__all__ = ["BacksteppingRun", "simulate_strict_feedback", "ActuatorAwareRun",
+           "simulate_actuator_aware"]
 
 DESIGNS = ("backstepping", "naive")
 
@@ -117,3 +118,78 @@ def simulate_strict_feedback(design: str = "backstepping", *, theta: float = 1.0
     diverged = solution.status == 1
     return BacksteppingRun(design, grid, x1, x2, estimate, r, z1, z2, lyapunov, diverged,
                            float(solution.t_events[0][0]) if diverged else None, c1, c2)
+
+
+@dataclass(frozen=True, eq=False)
+class ActuatorAwareRun:
+    """The case study's hidden-actuator plant under a controller that models the actuator."""
+
+    time: np.ndarray
+    x: np.ndarray
+    z: np.ndarray
+    theta_hat: np.ndarray
+    reference: np.ndarray
+    z1: np.ndarray
+    z2: np.ndarray
+    lyapunov: np.ndarray
+    diverged: bool
+
+
+def simulate_actuator_aware(*, theta: tuple[float, float] = (0.8, -0.4),
+                            gammas: tuple[float, float] = (4.0, 1.5), c1: float = 3.0,
+                            c2: float = 3.0, tau: float = 0.12, x0: float = 0.25,
+                            disturbance_amplitude: float = 0.0, final_time: float = 20.0,
+                            dt: float = 0.001) -> ActuatorAwareRun:
+    """Adaptive backstepping through the actuator (the "change the controller order" remedy).
+
+    Plant ``x' = theta1 x + theta2 x^3 + z + d``, ``tau z' = -z + u``, with ``tau`` known
+    and ``z`` measured.  With ``phi = [x, x^3]``, ``z1 = x - r``,
+    ``alpha = -theta_hat^T phi + r' - c1 z1`` and ``z2 = z - alpha``:
+
+        theta_hat' = Gamma phi (z1 - z2 d alpha/dx)
+        u = z + tau (-z1 - c2 z2 + d alpha/dx (theta_hat^T phi + z)
+                     + d alpha/d theta_hat . theta_hat' + c1 r' + r'')
+
+    gives ``V' = -c1 z1^2 - c2 z2^2`` for ``V = z1^2/2 + z2^2/2 + theta_tilde^T
+    Gamma^-1 theta_tilde / 2`` when ``d = 0``.  The lesson's reference ``0.6 sin 0.5t``.
+    """
+    g = np.asarray(gammas, dtype=float)
+    th = np.asarray(theta, dtype=float)
+
+    def reference(t):
+        return 0.6 * np.sin(0.5 * t), 0.3 * np.cos(0.5 * t), -0.15 * np.sin(0.5 * t)
+
+    def pieces(t, x, z, a, b):
+        r, r1, r2 = reference(t)
+        z1 = x - r
+        alpha = -a * x - b * x**3 + r1 - c1 * z1
+        z2 = z - alpha
+        d_alpha_dx = -a - 3 * b * x**2 - c1
+        weight = z1 - z2 * d_alpha_dx
+        return r, r1, r2, z1, z2, d_alpha_dx, weight
+
+    def rate(t: float, s: np.ndarray) -> list[float]:
+        x, z, a, b = s
+        _, r1, r2, z1, z2, d_alpha_dx, weight = pieces(t, x, z, a, b)
+        a_rate, b_rate = g[0] * x * weight, g[1] * x**3 * weight
+        # d alpha / d theta_hat = -phi
+        u = z + tau * (-z1 - c2 * z2 + d_alpha_dx * (a * x + b * x**3 + z)
+                       - x * a_rate - x**3 * b_rate + c1 * r1 + r2)
+        d = disturbance_amplitude * np.sin(4.0 * t)
+        return [th[0] * x + th[1] * x**3 + z + d, (u - z) / tau, a_rate, b_rate]
+
+    def escape(t: float, s: np.ndarray) -> float:
+        return abs(s[0]) - 25.0
+
+    escape.terminal = True  # type: ignore[attr-defined]
+    grid = np.linspace(0.0, final_time, round(final_time / dt) + 1)
+    solution = solve_ivp(rate, (0.0, final_time), [x0, 0.0, 0.0, 0.0], t_eval=grid,
+                         events=escape, rtol=1e-10, atol=1e-12)
+    values = np.full((4, grid.size), math.nan)
+    values[:, : solution.y.shape[1]] = solution.y
+    x, z, a, b = values
+    r, _, _, z1, z2, _, _ = pieces(grid, x, z, a, b)
+    tilde = th[:, None] - np.vstack([a, b])
+    lyapunov = 0.5 * z1**2 + 0.5 * z2**2 + 0.5 * np.sum(tilde**2 / g[:, None], axis=0)
+    return ActuatorAwareRun(grid, x, z, np.vstack([a, b]).T, r, z1, z2, lyapunov,
+                            solution.status == 1)
