@@ -1,0 +1,260 @@
+# ---
+# jupyter:
+#   jupytext:
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+# ---
+
+# %% [markdown]
+# # Failure modes caused by wrong structural knowledge
+#
+# *Chapter 18, Lesson 5, Section 6.*
+#
+# Section 6 lists eight structural errors, why each breaks the standard proof, and
+# the typical response. This notebook runs one experiment for **every row**: first
+# the failure, then the response working, or, where the lesson says so, only
+# bounding the damage.
+#
+# **You will** see each failure happen in a small plant built to isolate it, and see
+# the remedy change the outcome.
+#
+# **You will learn** that none of the eight failures is cured by a larger adaptation
+# gain. Each needs a change of structure: of the model, of the controller's order,
+# of the regulated output, or of the operating set.
+#
+# **You need** notebooks 02, 03, 05, 06 and 07; this one draws on all of them.
+
+# %%
+import matplotlib.pyplot as plt
+import numpy as np
+from scipy.integrate import simpson
+
+from adaptive_audit import Configuration, rms_tracking_error, simulate
+from adaptive_audit.approximation import GaussianNetwork, simulate_rbf_control
+from adaptive_audit.backstepping import simulate_actuator_aware, simulate_strict_feedback
+from adaptive_audit.failure_models import simulate_input_direction, simulate_zero_dynamics
+from adaptive_audit.indistinguishability import simulate_plant_pair
+from adaptive_audit.nonlinear_parameterization import simulate_local_gradient
+from adaptive_audit.rohrs import simulate_rohrs
+
+table = []  # (structural error, failure, response)
+
+# %% [markdown]
+# ## 1. Wrong relative degree
+#
+# The case study's hidden actuator makes the plant relative degree two, while the
+# controller was derived for degree one. *Response: identify the actuator and change
+# the controller's order.* With $\tau$ known and $z$ measured, adaptive backstepping
+# through the actuator restores an exact Lyapunov identity.
+
+# %%
+plant = Configuration(disturbance_amplitude=0.0)  # the actuator alone
+nominal = simulate(plant, "hidden")
+v = nominal.lyapunov
+defect = (v[0] - v[-1]) - simpson(3.0 * nominal.error**2, x=nominal.time)
+aware = simulate_actuator_aware()
+aware_defect = (aware.lyapunov[0] - aware.lyapunov[-1]) - simpson(
+    3.0 * aware.z1**2 + 3.0 * aware.z2**2, x=aware.time)
+aware_rms = float(np.sqrt(np.mean((aware.x - aware.reference) ** 2)))
+print(f"degree-one design: RMS {rms_tracking_error(nominal):.4f}, Lyapunov identity off by "
+      f"{defect:+.4f}")
+print(f"actuator-aware backstepping: RMS {aware_rms:.4f}, identity off by {aware_defect:+.1e}")
+assert abs(aware_defect) < 1e-8 < abs(defect)
+table.append(("wrong relative degree", f"identity off by {defect:+.3f}",
+              f"backstepping through the actuator: exact, RMS {aware_rms:.4f}"))
+
+# %% [markdown]
+# ## 2. Unknown or changing input direction
+#
+# For $\dot x = x + b u$, a controller that assumes $b > 0$ uses $u = -3x$. *Response:
+# a Nussbaum-type design (Chapter 16)*, $u = N(\zeta)x$ with $\zeta' = x^2$ and
+# $N(\zeta) = \zeta^2\cos\zeta$, works whatever the sign, and even when the sign
+# changes at $t = 10$ s.
+
+# %%
+for b, after in ((-2.0, None), (2.0, -2.0)):
+    fixed = simulate_input_direction("fixed sign", b=b, b_after=after)
+    nuss = simulate_input_direction("nussbaum", b=b, b_after=after)
+    case = f"b = {b:+g}" + (f", then {after:+g} at 10 s" if after is not None else "")
+    print(f"{case:<24} fixed sign: diverges at t = {fixed.divergence_time:.2f} s;  Nussbaum: "
+          f"|x(20)| < 1e-12: {abs(nuss.x[-1]) < 1e-12}, peak |x| {np.nanmax(np.abs(nuss.x)):.1f}")
+    assert fixed.diverged and not nuss.diverged and abs(nuss.x[-1]) < 1e-6
+table.append(("unknown or changing input direction", "fixed sign diverges (b < 0)",
+              "Nussbaum gain: x -> 0 for either sign, after a transient"))
+
+# %% [markdown]
+# ## 3. Unmatched uncertainty
+#
+# Problem 3's plant $\dot x_1 = x_2 + \theta x_1^2$, $\dot x_2 = u$ has $\theta$ in the
+# first equation and $u$ in the second. *Response: exploit the strict-feedback
+# structure* with adaptive backstepping (Chapter 17).
+
+# %%
+naive = simulate_strict_feedback("naive", x0=(1.5, 0.0))
+stepped = simulate_strict_feedback("backstepping", x0=(1.5, 0.0))
+print(f"cancellation at the input: escapes at t = {naive.divergence_time:.2f} s")
+print(f"adaptive backstepping: max |x1 - r| over 15-20 s = "
+      f"{np.max(np.abs(stepped.z1[stepped.time > 15])):.3f}, V non-increasing: "
+      f"{bool(np.all(np.diff(stepped.lyapunov) <= 1e-9))}")
+assert naive.diverged and not stepped.diverged
+table.append(("unmatched uncertainty", f"naive cancellation escapes at {naive.divergence_time:.1f} s",
+              "adaptive backstepping tracks, V' = -c1 z1^2 - c2 z2^2"))
+
+# %% [markdown]
+# ## 4. Unstable zero dynamics
+#
+# For $\dot y = y + \eta + u$, $\dot\eta = 0.5\eta + y$, exact output tracking leaves
+# the internal dynamics $\dot\eta = 0.5\eta$. *Response: redesign the regulated
+# output*: $w = y + 1.5\eta$ has stable zero dynamics $\dot\eta = -\eta$.
+
+# %%
+hidden_state = simulate_zero_dynamics(0.5)
+redesigned = simulate_zero_dynamics(0.5, beta=1.5)
+finite = np.isfinite(hidden_state.y)
+print(f"track y: max |y - r| = {np.max(np.abs((hidden_state.y - hidden_state.reference)[finite])):.1e}"
+      f", while |eta| reaches {np.nanmax(np.abs(hidden_state.eta)):.0f} by "
+      f"t = {hidden_state.divergence_time:.1f} s")
+print(f"track w = y + 1.5 eta: max |eta| = {np.max(np.abs(redesigned.eta)):.2f}, "
+      f"max |y| = {np.max(np.abs(redesigned.y)):.2f}")
+assert hidden_state.diverged and not redesigned.diverged
+table.append(("unstable zero dynamics", "y tracks to 1e-13 while eta diverges",
+              "regulated output w = y + 1.5 eta: all bounded"))
+
+# %% [markdown]
+# ## 5. Unmodelled fast dynamics: the Rohrs counterexample
+#
+# The plant $2/(s+1)\cdot 229/(s^2+30s+229)$ under an MRAC designed for a first-order
+# plant with reference model $3/(s+3)$. The reference $r = 0.3 + 1.85\sin 16.1t$ excites
+# it at the phase crossover of the omitted poles. *Response: reduce the adaptation
+# bandwidth, add a robust modification.* The lesson is careful to say these bound the
+# symptom: the tracking error stays at about 0.4.
+
+# %%
+constant = simulate_rohrs(amplitude=0.0)
+sinusoid = simulate_rohrs()
+leaky = simulate_rohrs(leakage=0.5)
+slow = simulate_rohrs(gamma=0.1, leakage=0.1)
+print(f"r = 0.3: stable, k_r + k_y -> {constant.k_r[-1] + constant.k_y[-1]:.4f}")
+print(f"r = 0.3 + 1.85 sin 16.1t: unstable at t = {sinusoid.divergence_time:.1f} s "
+      f"(k_y drifted to {sinusoid.k_y[np.isfinite(sinusoid.k_y)][-1]:.1f})")
+for name, run in (("leakage sigma = 0.5", leaky), ("gamma = 0.1 with sigma = 0.1", slow)):
+    print(f"{name:<29} bounded over 100 s: {not run.diverged}, max |e| over 80-100 s "
+          f"{np.max(np.abs(run.error[run.time > 80])):.2f}")
+assert sinusoid.diverged and not constant.diverged and not leaky.diverged and not slow.diverged
+table.append(("unmodelled fast dynamics", f"Rohrs loop unstable at {sinusoid.divergence_time:.0f} s",
+              "leakage / lower gain: bounded, error ~0.4 remains"))
+
+# %% [markdown]
+# ## 6. Nonlinear parameterization
+#
+# For $\dot x = \sin(2x) + u$, the gradient law on the local linearization diverges
+# from a far estimate (notebook 05). *Response: problem-specific structure.* Here that
+# means knowing an interval for $\theta$ and starting, and staying, inside it.
+
+# %%
+far = simulate_local_gradient(theta_hat0=4.0, final_time=100.0)
+near = simulate_local_gradient(theta_hat0=1.8, final_time=100.0)
+print(f"from theta_hat = 4.0: theta_hat(100 s) = {far.theta_hat[-1]:.1f} (runs away)")
+print(f"from theta_hat = 1.8: theta_hat(100 s) = {near.theta_hat[-1]:.4f}, "
+      f"max |e| over 90-100 s = {np.max(np.abs(near.error[near.time > 90])):.1e}")
+assert far.theta_hat[-1] > 10 and abs(near.theta_hat[-1] - 2.0) < 1e-6
+table.append(("nonlinear parameterization", "local gradient runs away from 4.0",
+              "estimate confined near theta: converges"))
+
+# %% [markdown]
+# ## 7. Unknown state dimension or hidden mode
+#
+# The pair of notebook 06: $P_2$ reverses its input direction at $T = 5$ s. The
+# textbook controller stabilizes $P_1$ and loses $P_2$. *Response: model validation
+# before tuning.* The nominal model $\dot x = x + u$ predicts $P_2$ perfectly until
+# $T$, and then fails by a margin no noise could explain.
+
+# %%
+pair = simulate_plant_pair("assume b = +1")
+finite = np.isfinite(pair.x2)
+# relative misfit |x' - (x + u)| / |x|, with x' by central differences
+misfit = np.abs(np.gradient(pair.x2[finite], pair.time[finite])
+                - (pair.x2 + pair.u2)[finite]) / np.abs(pair.x2[finite])
+times = pair.time[finite]
+before = misfit[(times > 0.01) & (times < 4.99)].max()  # skip the one-sided end point
+after = misfit[times > 5.01].min()
+print(f"P2 diverges: {pair.diverged[1]};  relative misfit of the nominal model: at most "
+      f"{before:.1e} before T, at least {after:.2f} after T (predicted -2x, true 4x)")
+assert pair.diverged[1] and after > 1e4 * before
+table.append(("unknown state dimension / hidden mode", "P2 diverges after its mode change",
+              "model validation flags the change at T"))
+
+# %% [markdown]
+# ## 8. Approximation outside the training domain
+#
+# The RBF controller of notebook 07 is accurate on $\Omega = [-2, 2]$. *Response:
+# constrain the operating set*, here with a reference governor.
+
+# %%
+network = GaussianNetwork.on_domain((-2.0, 2.0), 15)
+
+
+def unknown(x):
+    return np.sin(2 * x) + 0.25 * x**3
+
+
+leaving = simulate_rbf_control(unknown, network, reference_amplitude=3.0)
+governed = simulate_rbf_control(unknown, network, reference_amplitude=3.0, governor_radius=1.8)
+print(f"r = 3 sin 0.5t: escapes at t = {leaving.divergence_time:.2f} s;  with governor: "
+      f"stays in Omega {bool(governed.inside.all())}")
+assert leaving.diverged and not governed.diverged and governed.inside.all()
+table.append(("approximation outside its domain", f"escapes at {leaving.divergence_time:.1f} s",
+              "reference governor keeps x in Omega"))
+
+# %% [markdown]
+# ## The table, measured
+
+# %%
+print(f"{'structural error':<38} | {'failure':<40} | typical response")
+for error, failure, response in table:
+    print(f"{error:<38} | {failure:<40} | {response}")
+assert len(table) == 8
+
+# %%
+fixed_wrong = simulate_input_direction("fixed sign", b=-2.0)
+nussbaum_wrong = simulate_input_direction("nussbaum", b=-2.0)
+fig, axes = plt.subplots(2, 4, figsize=(14, 6), layout="constrained")
+panels = [
+    ("1. relative degree", nominal.time, np.abs(nominal.error), aware.time,
+     np.abs(aware.x - aware.reference), "|e|"),
+    ("2. input direction", fixed_wrong.time, np.abs(fixed_wrong.x), nussbaum_wrong.time,
+     np.abs(nussbaum_wrong.x), "|x|"),
+    ("3. unmatched", naive.time, np.abs(naive.z1), stepped.time, np.abs(stepped.z1), "|x1 - r|"),
+    ("4. zero dynamics", hidden_state.time, np.abs(hidden_state.eta), redesigned.time,
+     np.abs(redesigned.eta), "|eta|"),
+    ("5. Rohrs", sinusoid.time, np.abs(sinusoid.error), leaky.time, np.abs(leaky.error), "|e|"),
+    ("6. nonlinear param.", far.time, np.abs(far.theta_hat - 2), near.time,
+     np.abs(near.theta_hat - 2), "|theta_hat - theta|"),
+    ("7. hidden mode", pair.time, np.abs(pair.x2), pair.time, np.abs(pair.x1), "|x|"),
+    ("8. outside Omega", leaving.time, np.abs(leaving.x), governed.time, np.abs(governed.x), "|x|"),
+]
+for ax, (title, t1, y1, t2, y2, label) in zip(axes.flat, panels):
+    ax.semilogy(t1, np.maximum(y1, 1e-12), color="tab:red", label="failure")
+    ax.semilogy(t2, np.maximum(y2, 1e-12), color="tab:green", label="response")
+    ax.set(title=title, xlabel="time [s]", ylabel=label)
+axes[0, 0].legend(fontsize="small")
+fig.suptitle("Section 6, row by row: the failure (red) and the typical response (green)")
+plt.show()
+
+# %% [markdown]
+# Panel 7 shows the two plants under the same controller; the response there is to
+# detect the change (printed above), not to survive it.
+#
+# ## Summary
+#
+# * Every row of Section 6 fails for a structural reason, and none of the remedies
+#   is "more adaptation gain".
+# * Wrong relative degree and unmatched uncertainty need a controller derived
+#   through the recursion (backstepping). An unknown direction needs a Nussbaum
+#   gain. Unstable zero dynamics need another regulated output.
+# * Fast unmodelled dynamics can only be bounded by bandwidth and robust
+#   modifications, not cured: the Rohrs loop keeps an error of about 0.4.
+# * Nonlinear parameterization, hidden modes and approximation domains need prior
+#   knowledge (an interval, a validated model, a domain) and a mechanism that keeps
+#   the loop where that knowledge holds.
