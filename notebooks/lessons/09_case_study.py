@@ -132,6 +132,35 @@ ax.legend()
 plt.show()
 
 # %% [markdown]
+# The feedback gain $k$ tells the same story from the other side:
+
+# %%
+gains = [1.0, 3.0, 10.0, 30.0, 100.0]
+k_results = {s: sweep_grid(Configuration(), s, {"feedback_gain": gains})
+             for s in ("matched", "hidden")}
+print(f"{'k':>6} | {'matched: max|e| 15-20 s':>24} | {'hidden: max|e| 15-20 s':>23} "
+      f"{'hidden drift':>13}")
+for i, k in enumerate(gains):
+    print(f"{k:>6.0f} | {k_results['matched'].steady_state_error[i]:>24.4f} | "
+          f"{k_results['hidden'].steady_state_error[i]:>23.4f} "
+          f"{k_results['hidden'].drift_rate[i]:>13.5f}")
+
+for k in (3.0, 100.0):
+    audit = audit_plant(Configuration(feedback_gain=k), "hidden")
+    print(f"hidden plant, k = {k:>3.0f}: residual estimate {audit.monitors[0].value:.3f}, "
+          f"peak |u_c| {audit.answers[5].evidence['peak_command']:.1f}, "
+          f"Lyapunov identity off by {100 * audit.answers[2].evidence['identity_defect']:.0f}% "
+          f"of V(0)")
+
+# %% [markdown]
+# Without sensor noise, a large $k$ *hides* the hidden actuator in the tracking error.
+# At $k = 100$ the hidden plant tracks almost as well as the matched one. The
+# structural error has not gone away, though, and it has grown. The residual
+# estimate is three times larger than at $k = 3$. The command peaks near 25, far
+# beyond any real actuator. The Lyapunov identity is off by more than $V(0)$ itself.
+# With sensor noise the tracking benefit stops near $k \approx 20$ (notebook 03).
+# Feedback gain masks a wrong structure; it does not repair it.
+#
 # In the matched plant, every increase of $\Gamma$ lowers the error. In the hidden
 # plant the error falls only up to about four times the lesson's gain. Beyond that it
 # grows, and at 64 times $\hat\theta_2$ runs off to several units. A faster estimator
