@@ -35,7 +35,7 @@ notebooks: $(STAMP)
 ## lab: open the notebooks in JupyterLab from the project's environment
 lab: $(STAMP)
 	$(BIN)/python -m pip install --quiet "jupyterlab>=4,<5"
-	$(BIN)/python -m jupyter lab --notebook-dir=.
+	$(BIN)/python -m jupyter lab --notebook-dir=. $(if $(filter 0,$(shell id -u)),--allow-root,)
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks tools
