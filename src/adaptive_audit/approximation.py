@@ -20,7 +20,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
+
+from adaptive_audit.integration import integrate_on_grid
 
 __all__ = ["GaussianNetwork", "ApproximationRun", "best_weights", "simulate_rbf_control"]
 
@@ -131,22 +132,12 @@ def simulate_rbf_control(function: Callable[[np.ndarray], np.ndarray],
         u = -weights @ sigma + r_rate - feedback_gain * e
         return np.concatenate([[float(function(np.array(x))) + u], gamma * sigma * e])
 
-    def escape(t: float, y: np.ndarray) -> float:
-        return abs(y[0]) - state_limit
-
-    escape.terminal = True  # type: ignore[attr-defined]
-    grid = np.linspace(0.0, final_time, round(final_time / dt) + 1)
     start = np.zeros(1 + len(network.centers))
     start[0] = x0
-    solution = solve_ivp(rate, (0.0, final_time), start, t_eval=grid, events=escape,
-                         rtol=1e-8, atol=1e-10)
-    count = solution.y.shape[1]
-    x = np.full(grid.size, math.nan)
-    weights = np.full((grid.size, len(network.centers)), math.nan)
-    x[:count], weights[:count] = solution.y[0], solution.y[1:].T
+    run = integrate_on_grid(rate, start, final_time, dt, limit=(0, state_limit), rtol=1e-8,
+                            atol=1e-10)
+    x, weights = run.values[0], run.values[1:].T
     approximation = np.asarray(function(x)) - np.einsum("ij,ij->i", weights, network.features(x))
     low, high = network.domain
-    diverged = solution.status == 1
-    return ApproximationRun(grid, x, reference(grid)[0], weights, approximation,
-                            (x >= low) & (x <= high), diverged,
-                            float(solution.t_events[0][0]) if diverged else None)
+    return ApproximationRun(run.time, x, reference(run.time)[0], weights, approximation,
+                            (x >= low) & (x <= high), run.diverged, run.divergence_time)

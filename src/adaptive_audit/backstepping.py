@@ -27,7 +27,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
+
+from adaptive_audit.integration import integrate_on_grid
 
 __all__ = ["BacksteppingRun", "simulate_strict_feedback", "ActuatorAwareRun",
            "simulate_actuator_aware"]
@@ -100,24 +101,17 @@ def simulate_strict_feedback(design: str = "backstepping", *, theta: float = 1.0
             estimate_rate = gamma * x1**2 * z1
         return [x2 + theta * x1**2, u, estimate_rate]
 
-    def escape(t: float, s: np.ndarray) -> float:
-        # x1 carries theta x1^2 and can escape in finite time; x2 is driven hard by
-        # design at first, so the limit watches x1.
-        return abs(s[0]) - state_limit
-
-    escape.terminal = True  # type: ignore[attr-defined]
-    grid = np.linspace(0.0, final_time, round(final_time / dt) + 1)
-    solution = solve_ivp(rate, (0.0, final_time), [x0[0], x0[1], theta_hat0], t_eval=grid,
-                         events=escape, rtol=1e-10, atol=1e-12)
-    values = np.full((3, grid.size), math.nan)
-    values[:, : solution.y.shape[1]] = solution.y
-    x1, x2, estimate = values
+    # x1 carries theta x1^2 and can escape in finite time; x2 is driven hard by design
+    # at first, so the limit watches x1.
+    run = integrate_on_grid(rate, [x0[0], x0[1], theta_hat0], final_time, dt,
+                            limit=(0, state_limit))
+    grid = run.time
+    x1, x2, estimate = run.values
     r, _, _, z1, z2, _, _ = signals(grid, x1, x2, estimate)
     lyapunov = (0.5 * z1**2 + 0.5 * z2**2 + 0.5 * (theta - estimate) ** 2 / gamma
                 if design == "backstepping" else np.full(grid.size, math.nan))
-    diverged = solution.status == 1
-    return BacksteppingRun(design, grid, x1, x2, estimate, r, z1, z2, lyapunov, diverged,
-                           float(solution.t_events[0][0]) if diverged else None, c1, c2)
+    return BacksteppingRun(design, grid, x1, x2, estimate, r, z1, z2, lyapunov, run.diverged,
+                           run.divergence_time, c1, c2)
 
 
 @dataclass(frozen=True, eq=False)
@@ -178,18 +172,11 @@ def simulate_actuator_aware(*, theta: tuple[float, float] = (0.8, -0.4),
         d = disturbance_amplitude * np.sin(4.0 * t)
         return [th[0] * x + th[1] * x**3 + z + d, (u - z) / tau, a_rate, b_rate]
 
-    def escape(t: float, s: np.ndarray) -> float:
-        return abs(s[0]) - 25.0
-
-    escape.terminal = True  # type: ignore[attr-defined]
-    grid = np.linspace(0.0, final_time, round(final_time / dt) + 1)
-    solution = solve_ivp(rate, (0.0, final_time), [x0, 0.0, 0.0, 0.0], t_eval=grid,
-                         events=escape, rtol=1e-10, atol=1e-12)
-    values = np.full((4, grid.size), math.nan)
-    values[:, : solution.y.shape[1]] = solution.y
-    x, z, a, b = values
+    run = integrate_on_grid(rate, [x0, 0.0, 0.0, 0.0], final_time, dt, limit=(0, 25.0))
+    grid = run.time
+    x, z, a, b = run.values
     r, _, _, z1, z2, _, _ = pieces(grid, x, z, a, b)
     tilde = th[:, None] - np.vstack([a, b])
     lyapunov = 0.5 * z1**2 + 0.5 * z2**2 + 0.5 * np.sum(tilde**2 / g[:, None], axis=0)
     return ActuatorAwareRun(grid, x, z, np.vstack([a, b]).T, r, z1, z2, lyapunov,
-                            solution.status == 1)
+                            run.diverged)

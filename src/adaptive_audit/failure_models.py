@@ -20,11 +20,11 @@ while ``eta`` grows like ``exp(lambda t)``.  Redesigning the regulated output as
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
+
+from adaptive_audit.integration import integrate_on_grid
 
 __all__ = ["DirectionRun", "simulate_input_direction", "nussbaum_gain",
            "ZeroDynamicsRun", "simulate_zero_dynamics"]
@@ -49,21 +49,6 @@ class DirectionRun:
     divergence_time: float | None
 
 
-def _solve(rate: Callable, start: list[float], final_time: float, dt: float,
-           limit_index: int, limit: float) -> tuple[np.ndarray, np.ndarray, bool, float | None]:
-    def escape(t: float, s: np.ndarray) -> float:
-        return abs(s[limit_index]) - limit
-
-    escape.terminal = True  # type: ignore[attr-defined]
-    grid = np.linspace(0.0, final_time, round(final_time / dt) + 1)
-    solution = solve_ivp(rate, (0.0, final_time), start, t_eval=grid, events=escape,
-                         rtol=1e-10, atol=1e-12, max_step=0.01)
-    values = np.full((len(start), grid.size), math.nan)
-    values[:, : solution.y.shape[1]] = solution.y
-    diverged = solution.status == 1
-    return grid, values, diverged, float(solution.t_events[0][0]) if diverged else None
-
-
 def simulate_input_direction(controller: str = "nussbaum", *, a: float = 1.0,
                              b: float = -2.0, b_after: float | None = None,
                              switch_time: float = 10.0, gain: float = 3.0, x0: float = 1.0,
@@ -86,8 +71,10 @@ def simulate_input_direction(controller: str = "nussbaum", *, a: float = 1.0,
         u = nussbaum_gain(zeta) * x if controller == "nussbaum" else -gain * x
         return [a * x + gain_at(t) * u, x * x if controller == "nussbaum" else 0.0]
 
-    grid, values, diverged, when = _solve(rate, [x0, 0.0], final_time, dt, 0, state_limit)
-    x, zeta = values
+    run = integrate_on_grid(rate, [x0, 0.0], final_time, dt, limit=(0, state_limit),
+                            max_step=0.01)
+    grid, diverged, when = run.time, run.diverged, run.divergence_time
+    x, zeta = run.values
     u = nussbaum_gain(zeta) * x if controller == "nussbaum" else -gain * x
     return DirectionRun(controller, grid, x, u, zeta, diverged, when)
 
@@ -124,7 +111,9 @@ def simulate_zero_dynamics(lam: float = 0.5, *, beta: float = 0.0, a: float = 1.
         u = -a * y - eta - beta * (lam * eta + y) + r_rate - gain * (w - r)
         return [a * y + eta + u, lam * eta + y]
 
-    grid, values, diverged, when = _solve(rate, [0.0, 0.1], final_time, dt, 1, state_limit)
-    y, eta = values
+    run = integrate_on_grid(rate, [0.0, 0.1], final_time, dt, limit=(1, state_limit),
+                            max_step=0.01)
+    grid, diverged, when = run.time, run.diverged, run.divergence_time
+    y, eta = run.values
     return ZeroDynamicsRun(grid, y, eta, amp * np.sin(freq * grid), y + beta * eta, beta,
                            diverged, when)

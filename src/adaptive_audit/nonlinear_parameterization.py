@@ -21,8 +21,9 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
+
+from adaptive_audit.integration import integrate_on_grid
 
 __all__ = ["FUNCTIONS", "mean_value_point", "LocalGradientRun", "simulate_local_gradient"]
 
@@ -111,10 +112,8 @@ def simulate_local_gradient(name: str = "sin", *, theta: float = 2.0, theta_hat0
         u = -f(x, estimate) + r_rate - feedback_gain * e
         return [f(x, theta) + u, gamma * e * df(x, estimate)]
 
-    grid = np.linspace(0.0, final_time, round(final_time / dt) + 1)
-    solution = solve_ivp(rate, (0.0, final_time), [x0, theta_hat0], t_eval=grid,
-                         rtol=1e-9, atol=1e-11)
-    x, estimate = solution.y
-    time = solution.t
+    run = integrate_on_grid(rate, [x0, theta_hat0], final_time, dt, rtol=1e-9, atol=1e-11)
+    x, estimate = run.values
+    time = run.time
     remainder = f(x, theta) - f(x, estimate) - df(x, estimate) * (theta - estimate)
     return LocalGradientRun(name, theta, time, x, a * np.sin(w * time), estimate, remainder)

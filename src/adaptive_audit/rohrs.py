@@ -22,7 +22,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
+
+from adaptive_audit.integration import integrate_on_grid
 
 __all__ = ["RohrsRun", "simulate_rohrs", "plant_frequency_response"]
 
@@ -81,15 +82,10 @@ def simulate_rohrs(offset: float = 0.3, amplitude: float = 1.85, frequency: floa
         return [x2, x3, -a0 * x1 - a1 * x2 - a2 * x3 + u, -3.0 * ym + 3.0 * r,
                 -gamma * e * r - leakage * (kr - k_r0), -gamma * e * y - leakage * (ky - k_y0)]
 
-    def escape(t: float, s: np.ndarray) -> float:
-        return abs(_NUMERATOR * s[0]) - output_limit
-
-    escape.terminal = True  # type: ignore[attr-defined]
-    grid = np.linspace(0.0, final_time, round(final_time / dt) + 1)
-    solution = solve_ivp(rate, (0.0, final_time), [0, 0, 0, 0, k_r0, k_y0], t_eval=grid,
-                         events=escape, rtol=1e-8, atol=1e-10, max_step=0.02)
-    values = np.full((6, grid.size), math.nan)
-    values[:, : solution.y.shape[1]] = solution.y
-    diverged = solution.status == 1
-    return RohrsRun(grid, _NUMERATOR * values[0], values[3], values[4], values[5], diverged,
-                    float(solution.t_events[0][0]) if diverged else None)
+    # |y| = 458 |x1| reaches output_limit when |x1| reaches output_limit / 458.
+    run = integrate_on_grid(rate, [0, 0, 0, 0, k_r0, k_y0], final_time, dt,
+                            limit=(0, output_limit / _NUMERATOR), rtol=1e-8, atol=1e-10,
+                            max_step=0.02)
+    values = run.values
+    return RohrsRun(run.time, _NUMERATOR * values[0], values[3], values[4], values[5],
+                    run.diverged, run.divergence_time)
