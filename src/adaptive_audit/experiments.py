@@ -7,6 +7,7 @@ matched plant with the hidden-actuator plant under one configuration.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -133,9 +134,9 @@ class CaseStudy:
     matched: Trajectory
     hidden: Trajectory
 
-    @property
+    @functools.cached_property
     def summaries(self) -> tuple[RunSummary, RunSummary]:
-        """``(matched, hidden)`` summaries."""
+        """``(matched, hidden)`` summaries, computed once."""
         return summarize(self.matched), summarize(self.hidden)
 
     def describe(self) -> str:
