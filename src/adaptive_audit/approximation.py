@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from adaptive_audit.configuration import require_positive
 from adaptive_audit.integration import integrate_on_grid
 
 __all__ = ["GaussianNetwork", "ApproximationRun", "best_weights", "simulate_rbf_control"]
@@ -109,10 +110,8 @@ def simulate_rbf_control(function: Callable[[np.ndarray], np.ndarray],
 
     ``governor_radius`` ``R`` switches the reference governor on.
     """
-    for label, value in (("feedback_gain", feedback_gain), ("gamma", gamma),
-                         ("final_time", final_time), ("dt", dt), ("state_limit", state_limit)):
-        if not (math.isfinite(value) and value > 0):
-            raise ValueError(f"`{label}` must be positive; got {value!r}.")
+    require_positive(feedback_gain=feedback_gain, gamma=gamma, final_time=final_time, dt=dt,
+                     state_limit=state_limit)
     if governor_radius is not None and not governor_radius > 0:
         raise ValueError(f"`governor_radius` must be positive; got {governor_radius!r}.")
     a, w = reference_amplitude, reference_frequency

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from adaptive_audit.configuration import require_positive
 from adaptive_audit.integration import integrate_on_grid
 
 __all__ = ["BacksteppingRun", "simulate_strict_feedback", "ActuatorAwareRun",
@@ -71,10 +72,8 @@ def simulate_strict_feedback(design: str = "backstepping", *, theta: float = 1.0
     """
     if design not in DESIGNS:
         raise ValueError(f"unknown design `{design}`; allowed: {', '.join(DESIGNS)}.")
-    for label, value in (("gamma", gamma), ("c1", c1), ("c2", c2), ("final_time", final_time),
-                         ("dt", dt), ("state_limit", state_limit)):
-        if not (math.isfinite(value) and value > 0):
-            raise ValueError(f"`{label}` must be positive; got {value!r}.")
+    require_positive(gamma=gamma, c1=c1, c2=c2, final_time=final_time, dt=dt,
+                     state_limit=state_limit)
     a, w = reference_amplitude, reference_frequency
 
     def reference(t):

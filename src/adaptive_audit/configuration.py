@@ -25,6 +25,7 @@ __all__ = [
     "SOLVER_METHODS",
     "MAX_SAMPLES",
     "parse_assignments",
+    "require_positive",
 ]
 
 #: ``scipy.integrate.solve_ivp`` methods a configuration may name.
@@ -340,6 +341,16 @@ def _parse_value(name: str, raw: str) -> Any:
 
 def _unknown_message(name: str) -> str:
     return (f"unknown parameter `{name}`; allowed: {', '.join(Configuration.names())}.")
+
+
+def require_positive(**values: float) -> None:
+    """Raise ``ValueError`` naming the first value that is not a positive finite number.
+
+    Used by the small models of Sections 6-9 to check their keyword arguments.
+    """
+    for name, value in values.items():
+        if not (math.isfinite(value) and value > 0):
+            raise ValueError(f"`{name}` must be positive; got {value!r}.")
 
 
 def _require(ok: bool, name: str, value: float, rule: str) -> None:

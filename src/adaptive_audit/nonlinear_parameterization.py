@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
+from adaptive_audit.configuration import require_positive
 from adaptive_audit.integration import integrate_on_grid
 
 __all__ = ["FUNCTIONS", "mean_value_point", "LocalGradientRun", "simulate_local_gradient"]
@@ -99,10 +100,7 @@ def simulate_local_gradient(name: str = "sin", *, theta: float = 2.0, theta_hat0
                             dt: float = 0.01) -> LocalGradientRun:
     """Simulate ``x' = f(x, theta) + u`` under the local-linearization law."""
     f, df = _function(name)
-    for label, value in (("gamma", gamma), ("feedback_gain", feedback_gain),
-                         ("final_time", final_time), ("dt", dt)):
-        if not (math.isfinite(value) and value > 0):
-            raise ValueError(f"`{label}` must be positive; got {value!r}.")
+    require_positive(gamma=gamma, feedback_gain=feedback_gain, final_time=final_time, dt=dt)
     a, w = reference_amplitude, reference_frequency
 
     def rate(t: float, y: np.ndarray) -> list[float]:

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from adaptive_audit.configuration import require_positive
 from adaptive_audit.integration import integrate_on_grid
 
 __all__ = ["RohrsRun", "simulate_rohrs", "plant_frequency_response"]
@@ -65,10 +66,7 @@ def simulate_rohrs(offset: float = 0.3, amplitude: float = 1.85, frequency: floa
     ``sigma`` adds the sigma-modification ``-sigma (k - k(0))`` to both updates, which
     pulls the gains back toward their initial values instead of toward zero.
     """
-    for label, value in (("gamma", gamma), ("final_time", final_time), ("dt", dt),
-                         ("output_limit", output_limit)):
-        if not (math.isfinite(value) and value > 0):
-            raise ValueError(f"`{label}` must be positive; got {value!r}.")
+    require_positive(gamma=gamma, final_time=final_time, dt=dt, output_limit=output_limit)
     if not (math.isfinite(leakage) and leakage >= 0):
         raise ValueError(f"`leakage` must be >= 0; got {leakage!r}.")
     a2, a1, a0 = _DENOMINATOR
