@@ -19,9 +19,9 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e ".[$(EXTRAS)]"
 	touch $(STAMP)
 
-## report: build the design-audit report with the embedded defaults into $(OUT)
+## report: build the design-audit report (HTML and PDF) into $(OUT); CONFIG=file.toml for a variant
 report: $(STAMP)
-	$(BIN)/adaptive-audit case-study --out $(OUT)
+	$(BIN)/adaptive-audit report --out $(OUT) $(if $(CONFIG),--config $(CONFIG),)
 
 ## test: lint, then the whole test suite
 test: $(STAMP)
@@ -43,6 +43,7 @@ lint: $(STAMP)
 ## benchmark: speed figures for the README (on demand, a few minutes)
 benchmark: $(STAMP)
 	$(BIN)/python benchmarks/bench_simulate.py
+	$(BIN)/python benchmarks/bench_report.py
 
 clean:
 	rm -rf $(OUT) .pytest_cache .hypothesis

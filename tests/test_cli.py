@@ -143,3 +143,89 @@ def test_failed_write_keeps_previous_file(tmp_path, monkeypatch):
     assert status == 2
     assert path.read_text() == "previous good content\n"
     assert not list(tmp_path.glob(".*.tmp"))
+
+
+# -- report --------------------------------------------------------------------------------
+
+SMALL_REPORT = """
+[sweeps]
+actuator_time_constant = [0.12]
+gamma_scale = [1.0]
+feedback_gain = [3.0]
+
+[report]
+ports = "none"
+"""
+
+
+def test_report_builds_then_reuses_its_cache(tmp_path):
+    config = tmp_path / "small.toml"
+    config.write_text(SMALL_REPORT, encoding="utf-8")
+    out = tmp_path / "build"
+    first = run("report", "--config", str(config), "--out", str(out), "--format", "html")
+    assert first.returncode == 0, first.stderr
+    assert "Matched-model: RMS error 0.038922; The adaptive design is justified" in first.stdout
+    assert "Hidden-actuator: RMS error 0.045067; Revise the model class" in first.stdout
+    assert "[7/7] four-language comparison" in first.stderr  # progress
+    assert (out / "design_audit.html").is_file() and not (out / "design_audit.pdf").exists()
+    second = run("report", "--config", str(config), "--out", str(out), "--format", "html",
+                 "--quiet")
+    assert second.returncode == 0 and "(experiments from the cache)" in second.stdout
+    assert second.stderr == ""
+    changed = run("report", "--config", str(config), "--out", str(out), "--format", "html",
+                  "--quiet", "--set", "theta1=0.9")
+    assert changed.returncode == 0 and "from the cache" not in changed.stdout
+
+
+@pytest.mark.parametrize(("text", "message"), [
+    ("[plant]\n", "unknown section [plant]; allowed: [configuration], [thresholds]"),
+    ("[configuration]\ngain = 3\n", "[configuration] unknown parameter `gain`; allowed:"),
+    ("[thresholds]\nwindow = -1\n", "[thresholds] threshold `window` must be a positive"),
+    ("[sweeps]\nfeedback_gain = [0]\n", "[sweeps] feedback_gain: 0 is not allowed"),
+    ("not toml at all", "not valid TOML"),
+])
+def test_report_bad_config_is_one_line_exit_2(tmp_path, text, message):
+    config = tmp_path / "bad.toml"
+    config.write_text(text, encoding="utf-8")
+    result = run("report", "--config", str(config), "--out", str(tmp_path / "out"))
+    assert result.returncode == 2
+    assert message in result.stderr and str(config) in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1 and "Traceback" not in result.stderr
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (["--format", "docx"], "invalid choice: 'docx'"),
+    (["--set", "theta9=1"], "--set: unknown parameter `theta9`"),
+    (["--config", "/no/such/file.toml"], "/no/such/file.toml: no such file."),
+])
+def test_report_bad_arguments_exit_2(capsys, args, message):
+    assert main(["report", *args]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1
+
+
+def test_report_out_must_be_a_directory(tmp_path, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("keep me")
+    assert main(["report", "--out", str(blocker / "sub")]) == 2
+    assert "is not a directory" in capsys.readouterr().err
+    assert blocker.read_text() == "keep me"
+
+
+def test_report_broken_template_exit_1_keeps_previous(tmp_path, capsys):
+    templates = tmp_path / "templates"
+    templates.mkdir()
+    (templates / "design_audit.html.j2").write_text("{% if %}", encoding="utf-8")
+    config = tmp_path / "small.toml"
+    config.write_text(SMALL_REPORT, encoding="utf-8")
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "design_audit.html").write_text("the last good report")
+    status = main(["report", "--config", str(config), "--out", str(out), "--quiet",
+                   "--templates", str(templates)])
+    err = capsys.readouterr().err
+    assert status == 1
+    assert "report not built, the previous one is unchanged" in err and "line 1" in err
+    assert len(err.strip().splitlines()) == 1
+    assert (out / "design_audit.html").read_text() == "the last good report"

@@ -38,7 +38,6 @@ from adaptive_audit.indistinguishability import simulate_plant_pair
 from adaptive_audit.nonlinear_parameterization import simulate_local_gradient
 from adaptive_audit.rohrs import simulate_rohrs
 
-table = []  # (structural error, failure, response)
 
 # %% [markdown]
 # ## 1. Wrong relative degree
@@ -61,8 +60,6 @@ print(f"degree-one design: RMS {rms_tracking_error(nominal):.4f}, Lyapunov ident
       f"{defect:+.4f}")
 print(f"actuator-aware backstepping: RMS {aware_rms:.4f}, identity off by {aware_defect:+.1e}")
 assert abs(aware_defect) < 1e-8 < abs(defect)
-table.append(("wrong relative degree", f"identity off by {defect:+.3f}",
-              f"backstepping through the actuator: exact, RMS {aware_rms:.4f}"))
 
 # %% [markdown]
 # ## 2. Unknown or changing input direction
@@ -80,8 +77,6 @@ for b, after in ((-2.0, None), (2.0, -2.0)):
     print(f"{case:<24} fixed sign: diverges at t = {fixed.divergence_time:.2f} s;  Nussbaum: "
           f"|x(20)| < 1e-12: {abs(nuss.x[-1]) < 1e-12}, peak |x| {np.nanmax(np.abs(nuss.x)):.1f}")
     assert fixed.diverged and not nuss.diverged and abs(nuss.x[-1]) < 1e-6
-table.append(("unknown or changing input direction", "fixed sign diverges (b < 0)",
-              "Nussbaum gain: x -> 0 for either sign, after a transient"))
 
 # %% [markdown]
 # ## 3. Unmatched uncertainty
@@ -98,8 +93,6 @@ print(f"adaptive backstepping: max |x1 - r| over 15-20 s = "
       f"{np.max(np.abs(stepped.z1[stepped.time > 15])):.3f}, V non-increasing: "
       f"{bool(np.all(np.diff(stepped.lyapunov) <= 1e-9))}")
 assert naive.diverged and not stepped.diverged
-table.append(("unmatched uncertainty", f"naive cancellation escapes at {naive.divergence_time:.1f} s",
-              "adaptive backstepping tracks, V' = -c1 z1^2 - c2 z2^2"))
 
 # %% [markdown]
 # ## 4. Unstable zero dynamics
@@ -118,8 +111,6 @@ print(f"track y: max |y - r| = {np.max(np.abs((hidden_state.y - hidden_state.ref
 print(f"track w = y + 1.5 eta: max |eta| = {np.max(np.abs(redesigned.eta)):.2f}, "
       f"max |y| = {np.max(np.abs(redesigned.y)):.2f}")
 assert hidden_state.diverged and not redesigned.diverged
-table.append(("unstable zero dynamics", "y tracks to 1e-13 while eta diverges",
-              "regulated output w = y + 1.5 eta: all bounded"))
 
 # %% [markdown]
 # ## 5. Unmodelled fast dynamics: the Rohrs counterexample
@@ -142,8 +133,6 @@ for name, run in (("leakage sigma = 0.5", leaky), ("gamma = 0.1 with sigma = 0.1
     print(f"{name:<29} bounded over 100 s: {not run.diverged}, max |e| over 80-100 s "
           f"{np.max(np.abs(run.error[run.time > 80])):.2f}")
 assert sinusoid.diverged and not constant.diverged and not leaky.diverged and not slow.diverged
-table.append(("unmodelled fast dynamics", f"Rohrs loop unstable at {sinusoid.divergence_time:.0f} s",
-              "leakage / lower gain: bounded, error ~0.4 remains"))
 
 # %% [markdown]
 # ## 6. Nonlinear parameterization
@@ -159,8 +148,6 @@ print(f"from theta_hat = 4.0: theta_hat(100 s) = {far.theta_hat[-1]:.1f} (runs a
 print(f"from theta_hat = 1.8: theta_hat(100 s) = {near.theta_hat[-1]:.4f}, "
       f"max |e| over 90-100 s = {np.max(np.abs(near.error[near.time > 90])):.1e}")
 assert far.theta_hat[-1] > 10 and abs(near.theta_hat[-1] - 2.0) < 1e-6
-table.append(("nonlinear parameterization", "local gradient runs away from 4.0",
-              "estimate confined near theta: converges"))
 
 # %% [markdown]
 # ## 7. Unknown state dimension or hidden mode
@@ -182,8 +169,6 @@ after = misfit[times > 5.01].min()
 print(f"P2 diverges: {pair.diverged[1]};  relative misfit of the nominal model: at most "
       f"{before:.1e} before T, at least {after:.2f} after T (predicted -2x, true 4x)")
 assert pair.diverged[1] and after > 1e4 * before
-table.append(("unknown state dimension / hidden mode", "P2 diverges after its mode change",
-              "model validation flags the change at T"))
 
 # %% [markdown]
 # ## 8. Approximation outside the training domain
@@ -204,17 +189,22 @@ governed = simulate_rbf_control(unknown, network, reference_amplitude=3.0, gover
 print(f"r = 3 sin 0.5t: escapes at t = {leaving.divergence_time:.2f} s;  with governor: "
       f"stays in Omega {bool(governed.inside.all())}")
 assert leaving.diverged and not governed.diverged and governed.inside.all()
-table.append(("approximation outside its domain", f"escapes at {leaving.divergence_time:.1f} s",
-              "reference governor keeps x in Omega"))
 
 # %% [markdown]
 # ## The table, measured
+#
+# The library runs the same eight experiments in `measure_failure_modes`, and the
+# design-audit report prints this table from it: the lesson's row, what the failure
+# measured, and what the response measured.
 
 # %%
-print(f"{'structural error':<38} | {'failure':<40} | typical response")
-for error, failure, response in table:
-    print(f"{error:<38} | {failure:<40} | {response}")
-assert len(table) == 8
+from adaptive_audit.failure_table import measure_failure_modes
+
+rows = measure_failure_modes()
+for row in rows:
+    print(f"{row.number}. {row.structural_error}\n   failure:  {row.failure}\n"
+          f"   response: {row.response}: {row.remedy}")
+assert len(rows) == 8 and all(row.failed and row.remedied for row in rows)
 
 # %%
 fixed_wrong = simulate_input_direction("fixed sign", b=-2.0)

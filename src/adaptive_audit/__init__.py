@@ -7,7 +7,10 @@
 * metrics (:func:`rms_tracking_error`, :func:`ultimate_bound_radius`, ...);
 * :func:`sweep`, :func:`sweep_grid` -> :class:`SweepResult`;
 * :func:`run_case_study`, :func:`summarize` -> :class:`CaseStudy`, :class:`RunSummary`;
-* :func:`audit_plant` -> :class:`StructuralAudit` (Section 10's seven questions).
+* :func:`audit_plant` -> :class:`StructuralAudit` (Section 10's seven questions);
+* :func:`build_report` with :class:`ReportSettings` -> the design-audit report
+  (:mod:`adaptive_audit.evidence` runs the experiments, :mod:`adaptive_audit.report`
+  renders them).
 """
 
 from __future__ import annotations
@@ -34,6 +37,8 @@ from adaptive_audit.metrics import (
     steady_state_error,
     ultimate_bound_radius,
 )
+from adaptive_audit.report import ReportBuild, build_report
+from adaptive_audit.report_settings import ReportSettings, load_report_settings
 from adaptive_audit.simulate import Trajectory, simulate, simulate_batch, time_grid
 from adaptive_audit.sweeps import SweepResult, grid_configurations, sweep, sweep_grid
 
@@ -67,4 +72,8 @@ __all__ = [
     "AuditThresholds",
     "StructuralAudit",
     "audit_plant",
+    "ReportSettings",
+    "load_report_settings",
+    "ReportBuild",
+    "build_report",
 ]

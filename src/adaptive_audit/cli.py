@@ -11,12 +11,14 @@ import argparse
 import json
 import os
 import sys
+import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import NoReturn
 
 from adaptive_audit import __version__
 from adaptive_audit.configuration import Configuration, Scenario, parse_assignments
+from adaptive_audit.report import FORMATS
 
 __all__ = ["main", "UsageError"]
 
@@ -69,6 +71,22 @@ def _parser() -> argparse.ArgumentParser:
     comp.add_argument("--only", action="append", default=[], metavar="NAME",
                       help="run only the ports whose name starts with NAME (repeatable; "
                            "case-insensitive), e.g. --only c++ --only java")
+    rep = commands.add_parser("report",
+                              help="build the design-audit report (HTML and PDF) from the "
+                                   "experiment suite")
+    rep.add_argument("--config", type=Path, metavar="FILE.toml",
+                     help="settings file: [configuration], [thresholds], [sweeps], [report] "
+                          "(default: the embedded defaults)")
+    add_settings(rep)
+    rep.add_argument("--format", choices=sorted(FORMATS), default="both",
+                     help="which files to write (default: both)")
+    rep.add_argument("--out", type=Path, default=Path("report/build"), metavar="DIR",
+                     help="output directory (default: report/build); the cache is DIR/.cache")
+    rep.add_argument("--fresh", action="store_true",
+                     help="rerun every experiment even when cached results match")
+    rep.add_argument("--templates", type=Path, metavar="DIR",
+                     help="template directory (default: the checkout's report/templates)")
+    rep.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     return parser
 
 
@@ -161,13 +179,51 @@ def _compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def _report(args: argparse.Namespace) -> int:
+    import dataclasses
+
+    from adaptive_audit.evidence import ExperimentError
+    from adaptive_audit.report import ReportError, build_report
+    from adaptive_audit.report_settings import load_report_settings
+
+    settings = load_report_settings(args.config)
+    if args.assignments:
+        try:
+            config = parse_assignments(args.assignments, settings.configuration)
+        except ValueError as error:
+            raise UsageError(f"--set: {error}") from None
+        settings = dataclasses.replace(settings, configuration=config)
+    _check_writable_directory(args.out, "--out")
+    started = time.perf_counter()
+
+    def progress(line: str) -> None:
+        if not args.quiet:
+            print(f"{time.perf_counter() - started:6.1f} s  {line}", file=sys.stderr, flush=True)
+
+    try:
+        build = build_report(settings, args.out, formats=FORMATS[args.format], fresh=args.fresh,
+                             templates=args.templates, progress=progress)
+    except (ExperimentError, ReportError) as error:
+        print(f"adaptive-audit: report not built, the previous one is unchanged: {error}"
+              .replace("\n", " "), file=sys.stderr)
+        return 1
+    for plant in ("matched", "hidden"):
+        data = build.evidence.data["plants"][plant]
+        print(f"{data['label']}: RMS error {data['rms_error']:.6f}; {data['verdict']}")
+    for role, path in build.paths.items():
+        print(f"wrote {role}: {path}")
+    print(f"built in {build.seconds:.1f} s" + (" (experiments from the cache)"
+                                                if build.cached else ""))
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit status."""
     parser = _parser()
     try:
         args = parser.parse_args(argv)
         handler = {"simulate": _simulate, "case-study": _case_study,
-                   "compare": _compare}[args.command]
+                   "compare": _compare, "report": _report}[args.command]
         return handler(args)
     except ValueError as error:
         message = str(error)

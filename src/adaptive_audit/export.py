@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 import os
 import tempfile
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -94,8 +94,40 @@ def write_atomically(path: str | Path, emit: Callable[[Any], Any], *, binary: bo
         with os.fdopen(handle, mode, **({} if binary else {"encoding": "utf-8",
                                                            "newline": ""})) as stream:
             emit(stream)
+        os.chmod(temporary, _file_mode())
         os.replace(temporary, target)
     except BaseException:
         Path(temporary).unlink(missing_ok=True)
         raise
     return target
+
+
+def _file_mode() -> int:
+    """The mode ``open()`` would give a new file (mkstemp's own is 0600)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+def replace_files(files: Mapping[Path, bytes]) -> None:
+    """Write every file to a temporary sibling, then rename them all into place.
+
+    Nothing is replaced unless every file was written; if a write fails, the
+    temporary files are removed and every target is as it was.
+    """
+    staged: list[tuple[str, Path]] = []
+    try:
+        for target, content in files.items():
+            target.parent.mkdir(parents=True, exist_ok=True)
+            handle, temporary = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.",
+                                                 suffix=".tmp")
+            staged.append((temporary, target))
+            with os.fdopen(handle, "wb") as stream:
+                stream.write(content)
+            os.chmod(temporary, _file_mode())
+        for temporary, target in staged:
+            os.replace(temporary, target)
+    finally:
+        for temporary, _ in staged:
+            if os.path.exists(temporary):
+                os.unlink(temporary)

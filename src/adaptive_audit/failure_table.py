@@ -1,0 +1,230 @@
+"""Section 6's failure-mode table, each row backed by one measured experiment.
+
+:func:`measure_failure_modes` runs, for each of the eight structural errors, the
+small plant built to isolate it (the models of :mod:`~adaptive_audit.backstepping`,
+:mod:`~adaptive_audit.failure_models`, :mod:`~adaptive_audit.rohrs`,
+:mod:`~adaptive_audit.nonlinear_parameterization`,
+:mod:`~adaptive_audit.indistinguishability` and :mod:`~adaptive_audit.approximation`)
+once with the failure and once with the lesson's typical response.  Notebook 04
+walks through the same experiments one by one; the report prints this table.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import simpson
+
+from adaptive_audit.approximation import GaussianNetwork, simulate_rbf_control
+from adaptive_audit.backstepping import simulate_actuator_aware, simulate_strict_feedback
+from adaptive_audit.configuration import Configuration, Scenario
+from adaptive_audit.failure_models import simulate_input_direction, simulate_zero_dynamics
+from adaptive_audit.indistinguishability import simulate_plant_pair
+from adaptive_audit.metrics import rms_tracking_error
+from adaptive_audit.nonlinear_parameterization import simulate_local_gradient
+from adaptive_audit.rohrs import simulate_rohrs
+from adaptive_audit.simulate import simulate
+
+__all__ = ["FailureModeRow", "FAILURE_MODES", "measure_failure_modes"]
+
+#: ``(structural error, why the standard proof fails, typical response)``, Section 6.
+FAILURE_MODES = (
+    ("wrong relative degree",
+     "the error equation the controller was derived from is not the plant's; "
+     "differentiating the output exposes extra states",
+     "identify the actuator or sensor dynamics and raise the controller's order"),
+    ("unknown or changing input direction",
+     "a control sign that stabilizes for one direction destabilizes for the other",
+     "prior sign knowledge or a Nussbaum-type gain"),
+    ("unmatched uncertainty",
+     "the unknown term does not enter through the input's vector field, so it cannot "
+     "be cancelled directly",
+     "use the strict-feedback structure (backstepping) or accept an ultimate bound"),
+    ("unstable zero dynamics",
+     "the output can track while internal states diverge",
+     "check the minimum-phase condition or choose another regulated output"),
+    ("unmodelled fast dynamics",
+     "high adaptive gain excites neglected poles and loses phase",
+     "lower the bandwidth, add a robust modification, model the actuator"),
+    ("nonlinear parameterization",
+     "the uncertainty difference is not a known regressor times a parameter error",
+     "problem-specific structure: an interval, monotonicity, a transformation"),
+    ("unknown state dimension or hidden mode",
+     "no parameter vector of the assumed model reproduces the plant's trajectories",
+     "validate the model before tuning the adaptive law"),
+    ("approximation outside its domain",
+     "the residual bound of the proof holds only on the training set",
+     "keep the state in the set (a governor or safety controller) or retrain"),
+)
+
+
+@dataclass(frozen=True)
+class FailureModeRow:
+    """One row of Section 6 with what its experiment measured.
+
+    Attributes
+    ----------
+    number : int
+        The row, 1 to 8, in the lesson's order.
+    structural_error, why, response : str
+        The lesson's three columns, in our words.
+    failure, remedy : str
+        What the experiment measured without and with the response.
+    failed, remedied : bool
+        Whether the failure happened and whether the response prevented it; both
+        are ``True`` when the row reproduces the lesson.
+    figures : dict of str to float
+        The numbers quoted in ``failure`` and ``remedy``.
+    """
+
+    number: int
+    structural_error: str
+    why: str
+    response: str
+    failure: str
+    remedy: str
+    failed: bool
+    remedied: bool
+    figures: dict[str, float] = field(default_factory=dict)
+
+
+def _relative_degree() -> tuple[str, str, bool, bool, dict[str, float]]:
+    nominal = simulate(Configuration(disturbance_amplitude=0.0), Scenario.HIDDEN)
+    gain = nominal.config.feedback_gain
+    defect = float((nominal.lyapunov[0] - nominal.lyapunov[-1])
+                   - simpson(gain * nominal.error**2, x=nominal.time))
+    aware = simulate_actuator_aware()
+    aware_defect = float((aware.lyapunov[0] - aware.lyapunov[-1])
+                         - simpson(3.0 * aware.z1**2 + 3.0 * aware.z2**2, x=aware.time))
+    aware_rms = float(np.sqrt(np.mean((aware.x - aware.reference) ** 2)))
+    return (f"degree-one design on the actuator plant: Lyapunov identity off by {defect:+.3f}",
+            f"backstepping through the actuator: identity off by {aware_defect:+.1e}, "
+            f"RMS {aware_rms:.4f}",
+            abs(defect) > 1e-3, abs(aware_defect) < 1e-6,
+            {"identity_defect": defect, "aware_identity_defect": aware_defect,
+             "aware_rms": aware_rms, "nominal_rms": rms_tracking_error(nominal)})
+
+
+def _input_direction() -> tuple[str, str, bool, bool, dict[str, float]]:
+    fixed = simulate_input_direction("fixed sign", b=-2.0)
+    nussbaum = simulate_input_direction("nussbaum", b=-2.0)
+    switched = simulate_input_direction("nussbaum", b=2.0, b_after=-2.0)
+    final = float(max(abs(nussbaum.x[-1]), abs(switched.x[-1])))
+    return (f"assumed b > 0, true b = -2: diverges at t = {fixed.divergence_time:.2f} s",
+            f"Nussbaum gain: |x(end)| = {final:.1e} for b = -2 and for a sign change at 10 s",
+            fixed.diverged, not nussbaum.diverged and not switched.diverged and final < 1e-6,
+            {"fixed_divergence_time": float(fixed.divergence_time or np.nan),
+             "nussbaum_final_state": final})
+
+
+def _unmatched() -> tuple[str, str, bool, bool, dict[str, float]]:
+    naive = simulate_strict_feedback("naive", x0=(1.5, 0.0))
+    stepped = simulate_strict_feedback("backstepping", x0=(1.5, 0.0))
+    tail = float(np.max(np.abs(stepped.z1[stepped.time > stepped.time[-1] - 5.0])))
+    monotone = bool(np.all(np.diff(stepped.lyapunov) <= 1e-9))
+    return (f"cancellation at the input: escapes at t = {naive.divergence_time:.2f} s",
+            f"adaptive backstepping: max |x1 - r| over the last 5 s = {tail:.3f}, "
+            f"V non-increasing: {'yes' if monotone else 'no'}",
+            naive.diverged, not stepped.diverged and monotone,
+            {"naive_divergence_time": float(naive.divergence_time or np.nan),
+             "backstepping_tail_error": tail})
+
+
+def _zero_dynamics() -> tuple[str, str, bool, bool, dict[str, float]]:
+    hidden = simulate_zero_dynamics(0.5)
+    redesigned = simulate_zero_dynamics(0.5, beta=1.5)
+    finite = np.isfinite(hidden.y)
+    tracking = float(np.max(np.abs((hidden.y - hidden.reference)[finite])))
+    peak_eta = float(np.max(np.abs(redesigned.eta)))
+    return (f"regulate y: max |y - r| = {tracking:.1e} while eta diverges at "
+            f"t = {hidden.divergence_time:.1f} s",
+            f"regulate w = y + 1.5 eta: max |eta| = {peak_eta:.2f}",
+            hidden.diverged, not redesigned.diverged,
+            {"tracking_error": tracking, "eta_divergence_time":
+             float(hidden.divergence_time or np.nan), "redesigned_peak_eta": peak_eta})
+
+
+def _fast_dynamics() -> tuple[str, str, bool, bool, dict[str, float]]:
+    sinusoid = simulate_rohrs()
+    leaky = simulate_rohrs(leakage=0.5)
+    tail = float(np.max(np.abs(leaky.error[leaky.time > leaky.time[-1] - 20.0])))
+    return (f"Rohrs loop, r = 0.3 + 1.85 sin 16.1t: unstable at "
+            f"t = {sinusoid.divergence_time:.1f} s",
+            f"leakage 0.5: bounded, max |e| over the last 20 s = {tail:.2f} remains",
+            sinusoid.diverged, not leaky.diverged,
+            {"divergence_time": float(sinusoid.divergence_time or np.nan),
+             "leakage_tail_error": tail})
+
+
+def _nonlinear_parameterization() -> tuple[str, str, bool, bool, dict[str, float]]:
+    far = simulate_local_gradient(theta_hat0=4.0, final_time=100.0)
+    near = simulate_local_gradient(theta_hat0=1.8, final_time=100.0)
+    return (f"local gradient from theta_hat = 4: theta_hat(100 s) = {far.theta_hat[-1]:.1f}",
+            f"start inside the known interval (1.8): theta_hat(100 s) = "
+            f"{near.theta_hat[-1]:.4f} (true 2)",
+            bool(far.theta_hat[-1] > 10), bool(abs(near.theta_hat[-1] - 2.0) < 1e-6),
+            {"far_final_estimate": float(far.theta_hat[-1]),
+             "near_final_estimate": float(near.theta_hat[-1])})
+
+
+def _hidden_mode() -> tuple[str, str, bool, bool, dict[str, float]]:
+    pair = simulate_plant_pair("assume b = +1")
+    finite = np.isfinite(pair.x2)
+    times = pair.time[finite]
+    misfit = np.abs(np.gradient(pair.x2[finite], times)
+                    - (pair.x2 + pair.u2)[finite]) / np.abs(pair.x2[finite])
+    before = float(misfit[(times > 0.01) & (times < 4.99)].max())
+    after = float(misfit[times > 5.01].min())
+    return ("P2 reverses its input at T = 5 s and diverges under the same controller",
+            f"model validation: relative misfit <= {before:.1e} before T, >= {after:.2f} after",
+            bool(pair.diverged[1]), after > 1e4 * before,
+            {"misfit_before": before, "misfit_after": after})
+
+
+def _outside_domain() -> tuple[str, str, bool, bool, dict[str, float]]:
+    network = GaussianNetwork.on_domain((-2.0, 2.0), 15)
+
+    def unknown(x: np.ndarray) -> np.ndarray:
+        return np.sin(2 * x) + 0.25 * x**3
+
+    leaving = simulate_rbf_control(unknown, network, reference_amplitude=3.0)
+    governed = simulate_rbf_control(unknown, network, reference_amplitude=3.0,
+                                    governor_radius=1.8)
+    peak = float(np.max(np.abs(governed.x)))
+    return (f"RBF on |x| <= 2, r = 3 sin 0.5t: escapes at t = {leaving.divergence_time:.2f} s",
+            f"reference governor: max |x| = {peak:.2f}, inside |x| <= 2",
+            leaving.diverged, not governed.diverged and bool(governed.inside.all()),
+            {"divergence_time": float(leaving.divergence_time or np.nan),
+             "governed_peak_state": peak})
+
+
+_EXPERIMENTS: tuple[Callable[[], tuple[str, str, bool, bool, dict[str, float]]], ...] = (
+    _relative_degree, _input_direction, _unmatched, _zero_dynamics, _fast_dynamics,
+    _nonlinear_parameterization, _hidden_mode, _outside_domain)
+
+
+def measure_failure_modes(progress: Callable[[int, int], None] | None = None
+                          ) -> tuple[FailureModeRow, ...]:
+    """Run the eight experiments of Section 6 (about 8 s in all).
+
+    Parameters
+    ----------
+    progress : callable, optional
+        Called as ``progress(done, 8)`` after each row.
+
+    Returns
+    -------
+    tuple of FailureModeRow
+        In the lesson's order.
+    """
+    rows = []
+    for number, ((error, why, response), run) in enumerate(zip(FAILURE_MODES, _EXPERIMENTS),
+                                                           start=1):
+        failure, remedy, failed, remedied, figures = run()
+        rows.append(FailureModeRow(number, error, why, response, failure, remedy,
+                                   bool(failed), bool(remedied), figures))
+        if progress is not None:
+            progress(number, len(_EXPERIMENTS))
+    return tuple(rows)

@@ -1,0 +1,199 @@
+"""The design-audit report: :class:`~adaptive_audit.evidence.Evidence` rendered to HTML and PDF.
+
+:func:`build_report` collects the evidence (or reuses the cache), renders the
+Jinja2 templates of ``report/templates/`` into one self-contained HTML file
+(styles inlined, figures as PNG and equations as SVG ``data:`` URIs, no network)
+and prints the same HTML to PDF with WeasyPrint.  Every file is rendered in memory
+first and then moved into place, so a failed build leaves the last good report as
+it was.
+
+Each number in the HTML is wrapped as ``<span class="num" data-key="PATH"
+data-value="REPR">TEXT</span>``, where ``PATH`` is its place in ``Evidence.data``
+(dotted, list indices as numbers); tests read the numbers back through it.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from adaptive_audit.evidence import Evidence, Progress, collect_evidence
+from adaptive_audit.export import replace_files
+from adaptive_audit.report_settings import ReportSettings
+
+__all__ = ["FORMATS", "ReportError", "ReportBuild", "build_report", "render_html",
+           "render_pdf", "templates_directory", "lookup"]
+
+#: Output formats ``--format`` accepts, and the files each writes.
+FORMATS = {"html": ("html",), "pdf": ("pdf",), "both": ("html", "pdf")}
+
+#: The report's file name stem in ``--out``.
+REPORT_NAME = "design_audit"
+
+
+class ReportError(RuntimeError):
+    """The report could not be rendered (template, PDF engine); one-line message."""
+
+
+@dataclass(frozen=True)
+class ReportBuild:
+    """What one build wrote.
+
+    Attributes
+    ----------
+    paths : dict of str to Path
+        Format (``html``, ``pdf``, ``json``) to file.
+    cached : bool
+        Whether the experiments came from the cache.
+    seconds : float
+        Wall time of the build [s].
+    evidence : Evidence
+    """
+
+    paths: dict[str, Path]
+    cached: bool
+    seconds: float
+    evidence: Evidence
+
+
+def templates_directory() -> Path:
+    """``report/templates`` of the checkout the package was installed from."""
+    return Path(__file__).resolve().parents[2] / "report" / "templates"
+
+
+def lookup(data: Any, path: str) -> Any:
+    """The value at dotted ``path`` in nested dicts and lists (``"sweeps.tau.0.tau"``)."""
+    node = data
+    for part in path.split("."):
+        node = node[int(part)] if isinstance(node, list) else node[part]
+    return node
+
+
+def _number(value: Any, key: str, fmt: str = ".4g") -> Any:
+    from markupsafe import Markup, escape
+
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        text, raw = "–", "none"
+    elif isinstance(value, bool):
+        raise TypeError(f"num filter given a bool at {key}")
+    else:
+        text, raw = format(value, fmt), repr(float(value))
+    return Markup(f'<span class="num" data-key="{escape(key)}" data-value="{raw}">'
+                  f"{escape(text)}</span>")
+
+
+def _flag(value: bool, yes: str = "yes", no: str = "no") -> Any:
+    from markupsafe import Markup
+
+    return Markup(f'<span class="flag {"on" if value else "off"}">{yes if value else no}</span>')
+
+
+def render_html(evidence: Evidence, *, templates: str | Path | None = None,
+                built_at: str | None = None) -> str:
+    """Render ``design_audit.html.j2`` with ``evidence``.
+
+    Raises
+    ------
+    ReportError
+        If the template is missing or broken (the message names file and line).
+    """
+    import jinja2
+
+    from adaptive_audit.equations import EQUATIONS, equation_data_uri
+
+    folder = Path(templates) if templates is not None else templates_directory()
+    if not (folder / f"{REPORT_NAME}.html.j2").is_file():
+        raise ReportError(f"report template {folder / (REPORT_NAME + '.html.j2')} not found; "
+                          "pass --templates DIR with design_audit.html.j2 and style.css.")
+    env = jinja2.Environment(loader=jinja2.FileSystemLoader(folder), autoescape=True,
+                             undefined=jinja2.StrictUndefined, trim_blocks=True,
+                             lstrip_blocks=True)
+    env.filters["num"] = _number
+    env.filters["flag"] = _flag
+    equations = {name: equation_data_uri(name) for name in EQUATIONS}
+    try:
+        template = env.get_template(f"{REPORT_NAME}.html.j2")
+        return template.render(data=evidence.data, meta=evidence.meta,
+                               settings=evidence.settings, figures=evidence.figures,
+                               equations=equations,
+                               built_at=built_at or _dt.datetime.now(_dt.UTC)
+                               .isoformat(timespec="seconds"))
+    except jinja2.TemplateSyntaxError as error:
+        raise ReportError(f"report template {error.filename or error.name}, line "
+                          f"{error.lineno}: {error.message}") from error
+    except jinja2.TemplateError as error:
+        raise ReportError(f"report template {folder / (REPORT_NAME + '.html.j2')}: "
+                          f"{type(error).__name__}: {error}") from error
+
+
+def render_pdf(html: str) -> bytes:
+    """Print ``html`` to PDF with WeasyPrint (no network: only ``data:`` URIs load).
+
+    Raises
+    ------
+    ReportError
+        If WeasyPrint is missing or cannot render.
+    """
+    try:
+        import weasyprint
+    except (ImportError, OSError) as error:  # OSError: Pango or its libraries missing
+        raise ReportError(f"PDF output needs WeasyPrint and Pango ({error}); "
+                          "use --format html or install them.") from error
+
+    # Only data: URIs are fetched; anything else is refused (no network, no files).
+    fetcher = weasyprint.URLFetcher(allowed_protocols=("data",))
+    try:
+        return weasyprint.HTML(string=html, url_fetcher=fetcher).write_pdf()
+    except Exception as error:  # WeasyPrint raises many kinds
+        raise ReportError(f"PDF rendering failed: {type(error).__name__}: {error}") from error
+
+
+def build_report(settings: ReportSettings | None = None, out: str | Path = "report/build", *,
+                 formats: Sequence[str] = ("html", "pdf"), fresh: bool = False,
+                 templates: str | Path | None = None,
+                 progress: Progress | None = None) -> ReportBuild:
+    """Collect the evidence and write ``design_audit.{html,pdf,json}`` into ``out``.
+
+    Parameters
+    ----------
+    settings : ReportSettings, optional
+        The embedded defaults when omitted.
+    out : path
+        Output directory; the cache lives in ``out/.cache``.
+    formats : sequence of {"html", "pdf"}
+    fresh : bool
+        Rerun the experiments even if cached.
+    templates : path, optional
+        Template directory (default: :func:`templates_directory`).
+    progress : callable, optional
+        Receives one line per step.
+
+    Raises
+    ------
+    ExperimentError, ReportError
+        Nothing in ``out`` is replaced then.
+    """
+    unknown = [f for f in formats if f not in ("html", "pdf")]
+    if unknown or not formats:
+        raise ValueError(f"format {unknown[0] if unknown else '(none)'!r} is not allowed; "
+                         "allowed: html, pdf.")
+    started = time.perf_counter()
+    folder = Path(out)
+    evidence, cached = collect_evidence(settings, cache_dir=folder / ".cache", fresh=fresh,
+                                        progress=progress)
+    if progress is not None:
+        progress("rendering the report ...")
+    html = render_html(evidence, templates=templates)
+    files = {folder / f"{REPORT_NAME}.json": evidence.to_json().encode("utf-8")}
+    if "html" in formats:
+        files[folder / f"{REPORT_NAME}.html"] = html.encode("utf-8")
+    if "pdf" in formats:
+        files[folder / f"{REPORT_NAME}.pdf"] = render_pdf(html)
+    replace_files(files)
+    paths = {target.suffix.lstrip("."): target for target in files}
+    return ReportBuild(paths, cached, time.perf_counter() - started, evidence)
