@@ -26,12 +26,14 @@ def test_every_lesson_notebook_has_a_source():
     built = {target for _, target in PAIRS}
     stray = sorted(p.name for p in (ROOT / "lessons").glob("*.ipynb") if p not in built)
     assert not stray, f"notebooks without a source in notebooks/lessons/: {stray}"
+    stray = sorted(p.name for p in (ROOT / "solutions").glob("*.ipynb") if p not in built)
+    assert not stray, f"notebooks without a source in notebooks/solutions/: {stray}"
 
 
 @pytest.mark.parametrize(("source", "target"), PAIRS, ids=[t.name for _, t in PAIRS])
 def test_notebook_matches_its_source(source, target):
     assert target.exists(), f"{target.name} is not built: run make notebooks"
-    expected = build_notebooks.convert(source)
+    expected = build_notebooks.build(source, target)
     stored = nbformat.read(target, as_version=4)
     assert [(c.cell_type, c.source) for c in stored.cells] == [
         (c.cell_type, c.source) for c in expected.cells], (

@@ -4,6 +4,9 @@ Sources are jupytext percent-format scripts (``# %%`` code cells, ``# %% [markdo
 text cells), so that a change to a notebook reads as a plain diff:
 
     notebooks/lessons/NAME.py    ->  lessons/NAME.ipynb
+    notebooks/solutions/NAME.py  ->  solutions/NAME.ipynb  (instructor, worked solutions)
+                                 ->  lessons/NAME.ipynb    (student: solutions stripped,
+                                                            see adaptive_audit.exercises.notebooks)
 
 Each notebook is executed top to bottom in a fresh kernel of this environment
 (nbclient), from its output folder, and saved with its outputs.  Cell execution
@@ -26,17 +29,36 @@ from nbclient import NotebookClient
 
 ROOT = Path(__file__).resolve().parent.parent
 #: source folder -> output folder
-FOLDERS = {ROOT / "notebooks" / "lessons": ROOT / "lessons"}
+FOLDERS = {ROOT / "notebooks" / "lessons": ROOT / "lessons",
+           ROOT / "notebooks" / "solutions": ROOT / "solutions"}
+#: solution sources whose student versions are generated into this folder
+STUDENT_FOLDER = ROOT / "lessons"
 KERNEL = {"name": "python3", "display_name": "Python 3 (ipykernel)", "language": "python"}
 
 
 def sources() -> list[tuple[Path, Path]]:
-    """Every (source, notebook) pair, sorted by notebook path."""
+    """Every (source, notebook) pair, student versions included, sorted by folder."""
     pairs = []
     for source_dir, out_dir in FOLDERS.items():
         for source in sorted(source_dir.glob("*.py")):
             pairs.append((source, out_dir / f"{source.stem}.ipynb"))
-    return pairs
+    return pairs + student_pairs()
+
+
+def student_pairs() -> list[tuple[Path, Path]]:
+    """(solution source, generated student notebook) pairs."""
+    return [(source, STUDENT_FOLDER / f"{source.stem}.ipynb")
+            for source in sorted((ROOT / "notebooks" / "solutions").glob("*.py"))]
+
+
+def build(source: Path, target: Path) -> nbformat.NotebookNode:
+    """The unexecuted notebook ``target`` is built from: a conversion, or a student version."""
+    notebook = convert(source)
+    if target.parent == STUDENT_FOLDER and source.parent.name == "solutions":
+        from adaptive_audit.exercises.notebooks import student_notebook
+
+        notebook = student_notebook(notebook)
+    return notebook
 
 
 def convert(source: Path) -> nbformat.NotebookNode:
@@ -72,7 +94,7 @@ def main() -> int:
     for index, (source, target) in enumerate(pairs, start=1):
         start = time.perf_counter()
         print(f"[{index}/{len(pairs)}] {target.relative_to(ROOT)} ...", end=" ", flush=True)
-        notebook = convert(source)
+        notebook = build(source, target)
         target.parent.mkdir(parents=True, exist_ok=True)
         execute(notebook, target.parent)
         temporary = target.with_suffix(".ipynb.tmp")

@@ -1,0 +1,368 @@
+# ---
+# jupyter:
+#   jupytext:
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+# ---
+
+# %% [markdown]
+# # Problems 1-6: structural knowledge, checked
+#
+# *Chapter 18, Lesson 5, Section 18.*
+#
+# Six problems from the lesson. Each one says exactly what to produce: a number, an
+# array, a function with a given signature or a sympy expression, under a given name,
+# for a given number of points. Write your answer where the cell says
+# `# YOUR CODE HERE` (remove the `raise NotImplementedError`), then run the `check`
+# cell below it. It runs the public checks and tells you what it expected. More
+# points come from hidden checks after you submit, so test your functions on other
+# inputs too.
+#
+# `EXERCISE_PARAMETERS` holds your variant's numbers when your instructor gave you
+# one; leave it as it is otherwise.
+
+# %% tags=["parameters"]
+EXERCISE_PARAMETERS = {}
+
+# %%
+import numpy as np
+import sympy as sp
+
+from adaptive_audit.exercises import answer, check, describe, parameters
+
+# %% [markdown]
+# ## Problem 1: exact cancellation (Section 4)
+#
+# For $\dot x = \theta_1 x + \theta_2 x^3 + u$ with $e = x - r$, find a control law
+# and adaptation laws that make the derivative of
+# $V = \tfrac12 e^2 + \tfrac{1}{2\gamma_1}\tilde\theta_1^2 + \tfrac{1}{2\gamma_2}\tilde\theta_2^2$
+# equal to $-ke^2$, with $\tilde\theta_i = \theta_i - \hat\theta_i$.
+#
+# Give `u`, `theta1_hat_dot` and `theta2_hat_dot` as sympy expressions in the
+# symbols below.
+
+# %%
+print(describe(1))
+x, r, r_dot, k, gamma1, gamma2, theta1_hat, theta2_hat = sp.symbols(
+    "x r r_dot k gamma1 gamma2 theta1_hat theta2_hat", real=True)
+theta1, theta2 = sp.symbols("theta1 theta2", real=True)
+
+# %%
+with answer("u", "theta1_hat_dot", "theta2_hat_dot"):
+    ### BEGIN SOLUTION
+    e = x - r
+    u = r_dot - k * e - theta1_hat * x - theta2_hat * x**3
+    theta1_hat_dot = gamma1 * x * e
+    theta2_hat_dot = gamma2 * x**3 * e
+    ### END SOLUTION
+
+# %%
+check(1, globals())
+
+# %% [markdown] tags=["solution"]
+# **Solution.** With $u = \dot r - ke - \hat\theta_1 x - \hat\theta_2 x^3$ the error
+# obeys $\dot e = -ke + \tilde\theta_1 x + \tilde\theta_2 x^3$. Since $\theta$ is
+# constant, $\dot{\tilde\theta}_i = -\dot{\hat\theta}_i$, so
+# $\dot V = -ke^2 + \tilde\theta_1(xe - \dot{\hat\theta}_1/\gamma_1)
+# + \tilde\theta_2(x^3 e - \dot{\hat\theta}_2/\gamma_2)$. The brackets vanish for
+# $\dot{\hat\theta}_1 = \gamma_1 x e$ and $\dot{\hat\theta}_2 = \gamma_2 x^3 e$, and then
+# $\dot V = -ke^2$. sympy checks each step:
+
+# %% tags=["solution"]
+e = x - r
+e_dot = sp.expand(theta1 * x + theta2 * x**3 + u - r_dot)
+assert sp.simplify(e_dot - (-k * e + (theta1 - theta1_hat) * x + (theta2 - theta2_hat) * x**3)) == 0
+v_dot = e * e_dot - (theta1 - theta1_hat) * theta1_hat_dot / gamma1 \
+    - (theta2 - theta2_hat) * theta2_hat_dot / gamma2
+print("V' =", sp.factor(sp.simplify(v_dot)))
+assert sp.simplify(v_dot + k * e**2) == 0
+
+# %% [markdown] tags=["solution"]
+# And the simulation: the library's controller is this law, and along its matched
+# run $V(0) - V(T)$ equals $\int_0^T k e^2\,dt$ to the integrator's accuracy.
+
+# %% tags=["solution"]
+from scipy.integrate import simpson
+
+from adaptive_audit import Configuration, simulate
+
+run = simulate(Configuration(), "matched")
+budget = simpson(run.config.feedback_gain * run.error**2, x=run.time)
+print(f"V(0) - V(T) = {run.lyapunov[0] - run.lyapunov[-1]:.8f}, int k e^2 dt = {budget:.8f}")
+assert abs(run.lyapunov[0] - run.lyapunov[-1] - budget) < 1e-6
+
+# %% [markdown]
+# ## Problem 2: ultimate bound (Section 5)
+#
+# The error equation of Problem 1 gains a residual, $\dot e = -ke + \tilde\theta^\top\phi
+# + \Delta$ with $|\Delta| \le \bar\Delta$. Young's inequality with weight $\varepsilon$
+# bounds $\dot V$. Compute the radius $\rho$ outside which that bound is negative
+# (`rho`), the $\varepsilon$ that makes it smallest (`best_epsilon`), and write
+# `radius(delta_bar, k, epsilon)` for any values with $0 < \varepsilon < 2k$.
+
+# %%
+print(describe(2))
+p2 = parameters(2, EXERCISE_PARAMETERS)
+
+# %%
+with answer("rho", "best_epsilon"):
+    ### BEGIN SOLUTION
+    rho = p2["delta_bar"] / np.sqrt(2 * p2["epsilon"] * (p2["k"] - p2["epsilon"] / 2))
+    best_epsilon = p2["k"]
+    ### END SOLUTION
+    print(f"rho = {rho:.6g}, best epsilon = {best_epsilon:g}")
+
+
+def radius(delta_bar, k, epsilon):
+    """The radius outside which the Young bound on V' is negative."""
+    ### BEGIN SOLUTION
+    return delta_bar / np.sqrt(2 * epsilon * (k - epsilon / 2))
+    ### END SOLUTION
+
+
+# %%
+check(2, globals())
+
+# %% [markdown] tags=["solution"]
+# **Solution.** $\dot V = -ke^2 + e\Delta \le -(k - \varepsilon/2)e^2 +
+# \bar\Delta^2/(2\varepsilon)$, negative when $|e| > \rho = \bar\Delta/\sqrt{2\varepsilon
+# (k - \varepsilon/2)}$. With the lesson's numbers, $0.2/\sqrt{2\cdot4\cdot2} = 0.05$.
+# The product $\varepsilon(k - \varepsilon/2)$ is largest at $\varepsilon^* = k$, where
+# $\rho = \bar\Delta/k$. It is a sufficient bound, not a prediction of the steady error.
+
+# %% tags=["solution"]
+eps, kk, bar, ee = sp.symbols("epsilon k Delta_bar e", positive=True)
+bound = -(kk - eps / 2) * ee**2 + bar**2 / (2 * eps)
+# the bound's zeros are e = +-rho (sympy cannot know k > eps/2, so compare squares)
+roots = sp.solve(sp.Eq(bound, 0), ee)
+assert roots and all(sp.simplify(root**2 - bar**2 / (2 * eps * (kk - eps / 2))) == 0
+                     for root in roots)
+assert sp.solve(sp.diff(eps * (kk - eps / 2), eps), eps) == [kk]
+rho_symbolic = bar / sp.sqrt(2 * eps * (kk - eps / 2))
+print("rho =", rho_symbolic, "; at eps = k:", sp.simplify(rho_symbolic.subs(eps, kk)))
+print("the lesson's numbers:", rho_symbolic.subs({bar: 0.2, kk: 4, eps: 4}))
+from adaptive_audit.metrics import ultimate_bound_radius
+
+assert abs(ultimate_bound_radius(0.2, 4.0, 4.0) - 0.05) < 1e-12
+
+# %% [markdown]
+# ## Problem 3: unmatched uncertainty (Section 6)
+#
+# For $\dot x_1 = x_2 + \theta x_1^2$, $\dot x_2 = u$: name the course's method that
+# exploits this structure (`structural_method`, a string), give its first virtual
+# control $\alpha(x_1, r, \dot r, \hat\theta, c_1)$ for $x_2$ (`virtual_control`), and
+# measure with the library when the naive one-step cancellation at the input lets $x_1$
+# escape from $x_1(0)$ (`naive_escape_time`, seconds; use
+# `adaptive_audit.backstepping.simulate_strict_feedback("naive", theta=..., x0=(x1_0, 0.0))`).
+
+# %%
+print(describe(3))
+p3 = parameters(3, EXERCISE_PARAMETERS)
+x1, theta_hat, c1 = sp.symbols("x1 theta_hat c1", real=True)
+
+# %%
+from adaptive_audit.backstepping import simulate_strict_feedback
+
+with answer("structural_method", "virtual_control", "naive_escape_time"):
+    ### BEGIN SOLUTION
+    structural_method = "adaptive backstepping"
+    virtual_control = r_dot - c1 * (x1 - r) - theta_hat * x1**2
+    naive = simulate_strict_feedback("naive", theta=p3["theta"], x0=(p3["x1_0"], 0.0))
+    naive_escape_time = naive.divergence_time
+    ### END SOLUTION
+
+# %%
+check(3, globals())
+
+# %% [markdown] tags=["solution"]
+# **Solution.** $u$ acts on $x_2$, the unknown term on $x_1$: no choice of $u$ cancels
+# $\theta x_1^2$ in one step. The chain is strict feedback, so $x_2$ is a virtual input
+# for the first equation. With $z_1 = x_1 - r$ and $z_2 = x_2 - \alpha$, the virtual
+# control $\alpha = \dot r - c_1 z_1 - \hat\theta x_1^2$ gives
+# $\dot z_1 = -c_1 z_1 + \tilde\theta x_1^2 + z_2$. Adaptive backstepping (Chapter 17)
+# then designs $u$ for $z_2$. The library's backstepping run tracks with
+# $\dot V = -c_1 z_1^2 - c_2 z_2^2$, while the naive cancellation escapes:
+
+# %% tags=["solution"]
+z2, theta = sp.symbols("z2 theta", real=True)
+z1_dot = (virtual_control + z2) + theta * x1**2 - r_dot  # x1' - r' with x2 = alpha + z2
+assert sp.simplify(z1_dot - (-c1 * (x1 - r) + (theta - theta_hat) * x1**2 + z2)) == 0
+stepped = simulate_strict_feedback("backstepping", theta=p3["theta"], x0=(p3["x1_0"], 0.0))
+print(f"naive: escapes at t = {naive_escape_time:.3f} s; backstepping: diverged "
+      f"{stepped.diverged}, max |z1| over the last 5 s = "
+      f"{np.max(np.abs(stepped.z1[stepped.time > 15])):.3f}")
+assert naive.diverged and not stepped.diverged
+assert np.all(np.diff(stepped.lyapunov) <= 1e-9)
+
+# %% [markdown]
+# ## Problem 4: nonlinear parameterization (Section 7)
+#
+# For $f(x, \theta) = e^{\theta x}$ the mean-value theorem writes
+# $f(x, \theta) - f(x, \hat\theta) = m(x, \xi)(\theta - \hat\theta)$ with $\xi$ between
+# $\hat\theta$ and $\theta$. Give the multiplier $m(x, \xi)$ as a sympy expression in
+# `x` and `xi` (`multiplier`), and the value of $\xi$ for the problem's numbers
+# (`xi_value`).
+
+# %%
+print(describe(4))
+p4 = parameters(4, EXERCISE_PARAMETERS)
+xi = sp.Symbol("xi", real=True)
+
+# %%
+with answer("multiplier", "xi_value"):
+    ### BEGIN SOLUTION
+    multiplier = x * sp.exp(xi * x)
+    gap = np.exp(p4["theta"] * p4["x"]) - np.exp(p4["theta_hat"] * p4["x"])
+    xi_value = np.log(gap / (p4["x"] * (p4["theta"] - p4["theta_hat"]))) / p4["x"]
+    ### END SOLUTION
+
+# %%
+check(4, globals())
+
+# %% [markdown] tags=["solution"]
+# **Solution.** $\partial f/\partial\theta = x e^{\theta x}$, so the difference is
+# $x e^{\xi x}\tilde\theta$. The multiplier depends on $\xi$, which depends on the
+# unknown $\theta$: it is not a known regressor, and the gradient law of Section 4
+# has nothing to multiply $e$ by. A design needs more structure (monotonicity in
+# $\theta$, a known interval, a transformation).
+
+# %% tags=["solution"]
+from adaptive_audit.nonlinear_parameterization import mean_value_point
+
+theta_s, theta_hat_s = sp.symbols("theta theta_hat", real=True)
+assert sp.simplify(sp.diff(sp.exp(theta_s * x), theta_s) - multiplier.subs(xi, theta_s)) == 0
+left = np.exp(p4["theta"] * p4["x"]) - np.exp(p4["theta_hat"] * p4["x"])
+right = p4["x"] * np.exp(xi_value * p4["x"]) * (p4["theta"] - p4["theta_hat"])
+print(f"xi = {xi_value:.8f}; f - f_hat = {left:.8f}, m(x, xi) theta_tilde = {right:.8f}")
+low, high = sorted((p4["theta"], p4["theta_hat"]))
+assert abs(left - right) < 1e-12 and low < xi_value < high
+assert abs(xi_value - mean_value_point("exp", p4["x"], p4["theta"], p4["theta_hat"])) < 1e-9
+
+# %% [markdown]
+# ## Problem 5: hidden actuator (Section 11)
+#
+# The controller is derived for $\dot x = f(x) + u_c$; the actuator is
+# $\tau\dot z = -z + u_c$ and the plant $\dot x = f(x) + z$. Give the mismatch term
+# $\Delta_a$ of the nominal error equation in `z` and `u_c` (`mismatch`), and write
+# `mismatch_sup(tau)`: the library's hidden-actuator run with that $\tau$ and no
+# disturbance, and its $\sup|z - u_c|$ over the last 5 s.
+
+# %%
+print(describe(5))
+p5 = parameters(5, EXERCISE_PARAMETERS)
+z, u_c = sp.symbols("z u_c", real=True)
+
+# %%
+from adaptive_audit import Configuration, residual_bound, simulate
+
+with answer("mismatch"):
+    ### BEGIN SOLUTION
+    mismatch = z - u_c
+    ### END SOLUTION
+
+
+def mismatch_sup(tau):
+    """sup |z - u_c| over the last 5 s of the hidden plant with actuator lag tau, d = 0."""
+    ### BEGIN SOLUTION
+    run = simulate(Configuration(actuator_time_constant=tau, disturbance_amplitude=0.0),
+                   "hidden")
+    return residual_bound(run, 5.0)
+    ### END SOLUTION
+
+
+# %%
+check(5, globals())
+
+# %% [markdown] tags=["solution"]
+# **Solution.** Adding and subtracting $u_c$ gives $\dot x = f(x) + u_c + (z - u_c)$, so
+# $\Delta_a = z - u_c$. It is a state of its own, driven by the command, not a
+# constant parameter error. For small $\tau$, $z \approx u_c - \tau\dot u_c$, so
+# $\Delta_a \approx -\tau\dot u_c$: it is small only when the command is smooth. The
+# sweep shows $\sup|\Delta_a|$ growing linearly in $\tau$ at first, and the ratio to
+# $\tau\sup|\dot u_c|$ approaching 1:
+
+# %% tags=["solution"]
+import matplotlib.pyplot as plt
+
+taus = np.array([0.01, 0.02, 0.05, 0.1, 0.2, 0.3])
+sups, ratios = [], []
+for tau in taus:
+    run = simulate(Configuration(actuator_time_constant=tau, disturbance_amplitude=0.0),
+                   "hidden")
+    tail = run.time >= run.time[-1] - 5.0
+    rate = np.gradient(run.commanded_input, run.time)
+    sups.append(residual_bound(run, 5.0))
+    ratios.append(sups[-1] / (tau * np.max(np.abs(rate[tail]))))
+for tau, s, q in zip(taus, sups, ratios):
+    print(f"tau = {tau:5.2f}: sup|Delta_a| = {s:.5f}, / (tau sup|u_c'|) = {q:.3f}")
+assert abs(ratios[0] - 1) < 0.02 and all(np.diff(sups) > 0)
+fig, ax = plt.subplots(figsize=(6, 3.2), layout="constrained")
+ax.loglog(taus, sups, "o-", label="sup |z - u_c|, last 5 s")
+ax.loglog(taus, taus * sups[0] / taus[0], ":", label="linear in tau")
+ax.set(xlabel="tau [s]", ylabel="mismatch", title="Problem 5: the actuator's mismatch")
+ax.legend()
+plt.show()
+
+# %% [markdown]
+# ## Problem 6: approximation domain (Section 9)
+#
+# A Gaussian network trained on $|x| \le 2$ learns $f(x) = \sin 2x + x^3/4$
+# (`adaptive_audit.exercises.catalog.rbf_unknown_function`). Is a small validation
+# error on that set sufficient for stability (`sufficient`, a bool)? With the
+# reference amplitude of the problem, when does the loop escape (`escape_time`, s, from
+# `simulate_rbf_control(f, GaussianNetwork.on_domain((-2, 2), 15),
+# reference_amplitude=...)`)? Choose a reference-governor radius that keeps the state
+# in $|x| \le 2$ (`governor_radius`).
+
+# %%
+print(describe(6))
+p6 = parameters(6, EXERCISE_PARAMETERS)
+
+# %%
+from adaptive_audit.approximation import GaussianNetwork, simulate_rbf_control
+from adaptive_audit.exercises.catalog import rbf_unknown_function
+
+network = GaussianNetwork.on_domain((-2.0, 2.0), 15)
+with answer("sufficient", "escape_time", "governor_radius"):
+    ### BEGIN SOLUTION
+    sufficient = False
+    leaving = simulate_rbf_control(rbf_unknown_function, network,
+                                   reference_amplitude=p6["reference_amplitude"])
+    escape_time = leaving.divergence_time
+    governor_radius = 1.8
+    ### END SOLUTION
+
+# %%
+check(6, globals())
+
+# %% [markdown] tags=["solution"]
+# **Solution.** No. The approximation error is certified on $|x| \le 2$ only; the
+# Lyapunov inequality uses that bound, so it holds only while the state stays there,
+# and nothing in the adaptive law keeps it there. A reference of amplitude 3 drives the
+# state out, the network's features vanish, the cubic term wins and the loop escapes.
+# A reference governor that clips the reference to $|r| \le 1.8$ keeps the state inside.
+
+# %% tags=["solution"]
+governed = simulate_rbf_control(rbf_unknown_function, network,
+                                reference_amplitude=p6["reference_amplitude"],
+                                governor_radius=governor_radius)
+print(f"ungoverned: escapes at t = {escape_time:.3f} s; governed: diverged {governed.diverged}, "
+      f"max |x| = {np.max(np.abs(governed.x)):.3f}")
+from adaptive_audit.approximation import best_weights
+
+weights, fit_error = best_weights(network, rbf_unknown_function)
+outside = np.linspace(2.5, 3.0, 51)
+outside_error = np.max(np.abs(network.features(outside) @ weights - rbf_unknown_function(outside)))
+print(f"best fit on |x| <= 2: max error {fit_error:.2e}; on 2.5 <= x <= 3: {outside_error:.2f}")
+assert fit_error < 0.1 and outside_error > 50 * fit_error
+assert leaving.diverged and not governed.diverged and governed.inside.all()
+
+# %% tags=["hidden-check"]
+from adaptive_audit.exercises import grade
+
+results = [r for r in grade(globals(), EXERCISE_PARAMETERS) if r.problem <= 6]
+failed = [r for r in results if not r.passed]
+assert not failed, failed
+print(f"solutions: all {len(results)} checks of problems 1-6 pass, "
+      f"{sum(r.awarded for r in results):g} points")

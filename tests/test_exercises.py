@@ -1,0 +1,250 @@
+"""The exercise set: declared checks, their expected values, grading, student notebooks.
+
+Expected values here come from hand derivations, quadrature and root finding, and
+the lesson's printed solutions, not from the catalog's own formulas.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import nbformat
+import numpy as np
+import pytest
+import sympy as sp
+from scipy.integrate import quad
+from scipy.optimize import brentq
+
+from adaptive_audit.exercises import (
+    NOT_ATTEMPTED,
+    check,
+    extract_answers,
+    grade,
+    grade_answers,
+    manifest,
+    parameters,
+    problem,
+    problems,
+)
+from adaptive_audit.exercises.notebooks import strip_solutions, student_notebook
+from adaptive_audit.exercises.spec import parse_srepr
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def results_of(number, namespace, params=None, hidden=True):
+    item = problem(number, hidden=hidden)
+    values = parameters(number, {number: params or {}})
+    return {r.check: r for r in grade_answers(item, extract_answers(item, namespace, values),
+                                              values, hidden=hidden)}
+
+
+def test_the_declaration_is_complete():
+    items = problems()
+    assert [p.number for p in items] == list(range(1, 10))
+    for item in items:
+        assert item.points > 0
+        assert any(c.hidden for c in item.checks), f"problem {item.number} has no hidden check"
+        assert any(not c.hidden for c in item.checks)
+        for name, (low, high) in item.ranges.items():
+            assert (low < high and low <= item.parameters[name] <= high) or name == "epsilon"
+    assert not any(c.hidden for p in problems(hidden=False) for c in p.checks)
+
+
+def test_problem_2_is_the_lessons_number():
+    # Section 18: rho = 0.2 / sqrt(2 * 4 * (4 - 2)) = 0.05.
+    good = {"rho": 0.05, "best_epsilon": 4.0,
+            "radius": lambda d, k, e: d / math.sqrt(2 * e * (k - e / 2))}
+    assert all(r.passed for r in results_of(2, good).values())
+    off = results_of(2, {**good, "rho": 0.051})["rho"]
+    assert off.status == "failed" and "expected 0.05, got 0.051" in off.message
+    assert "hint" in off.message
+
+
+def test_expected_values_follow_the_parameters():
+    # rho by hand for a variant: 0.3 / sqrt(2 * 2 * (5 - 1)) = 0.075.
+    variant = {"delta_bar": 0.3, "k": 5.0, "epsilon": 2.0}
+    answers = {"rho": 0.075, "best_epsilon": 5.0,
+               "radius": lambda d, k, e: d / math.sqrt(2 * e * (k - e / 2))}
+    assert all(r.passed for r in results_of(2, answers, variant).values())
+    assert not results_of(2, answers)["rho"].passed  # the default expects 0.05
+
+
+def test_problem_1_accepts_equivalent_forms_and_rejects_a_wrong_law():
+    x, r, r_dot, k, g1, g2, t1h, t2h = sp.symbols("x r r_dot k gamma1 gamma2 theta1_hat "
+                                                  "theta2_hat")
+    good = {"u": -(k * x) + k * r + r_dot - x * (t1h + t2h * x**2),
+            "theta1_hat_dot": g1 * (x**2 - x * r), "theta2_hat_dot": g2 * x**3 * (x - r)}
+    assert all(r_.passed for r_ in results_of(1, good).values())
+    wrong = dict(good, theta2_hat_dot=-g2 * x**3 * (x - r))
+    results = results_of(1, wrong)
+    assert results["law2"].status == "failed" and results["identity"].status == "failed"
+    assert results["identity"].message.startswith("hidden check failed")
+    foreign = dict(good, u=good["u"] + sp.Symbol("theta1"))
+    assert "uses symbols theta1" in results_of(1, foreign)["control"].message
+
+
+def test_problem_4_xi_by_root_finding():
+    values = parameters(4)
+    theta, theta_hat, x = values["theta"], values["theta_hat"], values["x"]
+    gap = math.exp(theta * x) - math.exp(theta_hat * x)
+    xi = brentq(lambda s: x * math.exp(s * x) * (theta - theta_hat) - gap, theta_hat, theta,
+                xtol=1e-14)
+    xs, xis = sp.symbols("x xi")
+    answers = {"multiplier": xs * sp.exp(xis * xs), "xi_value": xi}
+    assert all(r.passed for r in results_of(4, answers).values())
+    near = results_of(4, {**answers, "xi_value": xi + 1e-3})
+    assert near["xi_between"].passed and not near["xi"].passed
+
+
+def test_problem_7_matrix_by_quadrature():
+    for amplitude in (0.3, 0.6, 1.4):
+        mean = np.array([[quad(lambda t, p=p, q=q, a=amplitude: (a * math.sin(t)) ** (p + q), 0,
+                               2 * math.pi)[0] / (2 * math.pi) for q in (1, 3)]
+                         for p in (1, 3)])
+        answers = {"excitation": mean, "lambda_min": float(np.linalg.eigvalsh(mean)[0]),
+                   "constant_reference_pe": False}
+        results = results_of(7, answers, {"amplitude": amplitude})
+        assert all(r.passed for r in results.values()), amplitude
+
+
+def test_problem_8_b_from_the_roots():
+    a, xbar = 1.5, 0.8
+    b = a / xbar**2  # a xbar = b xbar^3
+    assert np.allclose(sorted(np.roots([-b, 0, a, 0]).real), [-xbar, 0, xbar])
+    answers = {"b_equivalent": b, "difference": lambda x: a * x - b * x**3,
+               "setpoint_distinguishes": False}
+    assert all(r.passed for r in results_of(8, answers, {"a": a, "xbar": xbar}).values())
+
+
+def test_not_attempted_missing_wrong_type_and_raising_functions():
+    def broken(tau):
+        raise ZeroDivisionError("oops")
+
+    def stub(delta_bar, k, epsilon):
+        raise NotImplementedError
+
+    results = results_of(2, {"rho": NOT_ATTEMPTED, "radius": stub})
+    assert results["rho"].status == "not attempted"
+    assert results["best_epsilon"].status == "missing"
+    assert results["radius_public"].status == "not attempted"
+    assert results["radius_hidden"].status == "not attempted"
+    assert all(r.awarded == 0 for r in results.values())
+    typed = results_of(2, {"rho": "0.05", "best_epsilon": True, "radius": 3})
+    assert typed["rho"].status == "failed" and "finite number" in typed["rho"].message
+    assert typed["radius_public"].status == "failed"
+    raised = results_of(5, {"mismatch": sp.Symbol("z") - sp.Symbol("u_c"),
+                            "mismatch_sup": broken})
+    assert raised["sup_public"].status == "failed" and "ZeroDivisionError" in \
+        raised["sup_public"].message
+    assert raised["sup_hidden"].message.startswith("hidden check failed")
+    assert "0.03" not in raised["sup_hidden"].message  # hidden inputs never shown
+
+
+def test_check_in_a_notebook_namespace(capsys):
+    report = check(2, {"rho": 0.05, "best_epsilon": 4.0})
+    text = repr(report)
+    assert "Problem 2 (Ultimate bound), public checks: 3 / 4 points" in text
+    assert "[MISSING] radius_public" in text and "hidden checks, graded after" in text
+    assert all(not r.hidden for r in report.results)
+
+
+def test_srepr_parsing_refuses_code():
+    x = sp.Symbol("x")
+    assert parse_srepr(sp.srepr(x * sp.exp(2 * x))) == x * sp.exp(2 * x)
+    for text in ("__import__('os').system('true')", "Symbol('x').__class__",
+                 "open('/etc/passwd')", "Add(*[1]*10)"):
+        with pytest.raises((ValueError, SyntaxError)):
+            parse_srepr(text)
+
+
+def test_manifest_is_json_and_keeps_hidden_values_out():
+    public = manifest()
+    text = json.dumps(public)
+    assert "radius_hidden" not in text
+    full = manifest(hidden=True)
+    hidden = [c for p in full["problems"] for c in p["checks"] if c["hidden"]]
+    assert hidden and all("expected" not in c and "inputs" not in c for c in hidden)
+    p2 = next(p for p in public["problems"] if p["number"] == 2)
+    assert next(c for c in p2["checks"] if c["id"] == "rho")["expected"] == pytest.approx(0.05)
+    assert sum(p["points"] for p in full["problems"]) == sum(p.points for p in problems())
+
+
+def test_unknown_problem_and_parameter():
+    with pytest.raises(ValueError, match="there is no problem 10; the problems are 1, 2"):
+        problem(10)
+    with pytest.raises(ValueError, match="problem 2 has no parameter `kk`; allowed: "
+                                         "delta_bar, k, epsilon"):
+        parameters(2, {2: {"kk": 1.0}})
+
+
+def test_strip_solutions():
+    source = "def f(x):\n    ### BEGIN SOLUTION\n    return 2 * x\n    ### END SOLUTION\nf(1)"
+    assert strip_solutions(source) == ("def f(x):\n    # YOUR CODE HERE\n"
+                                       "    raise NotImplementedError\nf(1)")
+    with pytest.raises(ValueError, match="never closed"):
+        strip_solutions("### BEGIN SOLUTION\nx = 1")
+    with pytest.raises(ValueError, match="line 1: ### END SOLUTION without"):
+        strip_solutions("### END SOLUTION")
+    with pytest.raises(ValueError, match="inside another region"):
+        strip_solutions("### BEGIN SOLUTION\n### BEGIN SOLUTION\n### END SOLUTION")
+
+
+@pytest.mark.parametrize("name", ["11_problems", "12_more_problems"])
+def test_student_notebook_has_no_solution(name):
+    solution = nbformat.read(ROOT / "solutions" / f"{name}.ipynb", as_version=4)
+    student = nbformat.read(ROOT / "lessons" / f"{name}.ipynb", as_version=4)
+    text = "\n".join(c.source for c in student.cells)
+    assert "BEGIN SOLUTION" not in text and "grade(" not in text
+    assert text.count("raise NotImplementedError") >= 3
+    tags = [set(c.metadata.get("tags", [])) for c in student.cells]
+    assert not any({"solution", "hidden-check"} & t for t in tags)
+    assert len(student.cells) < len(solution.cells)
+    regenerated = student_notebook(solution)
+    assert [c.source for c in regenerated.cells] == [c.source for c in student.cells]
+
+
+def _run(notebook, extra: str):
+    from nbclient import NotebookClient
+
+    notebook.cells.append(nbformat.v4.new_code_cell(extra))
+    NotebookClient(notebook, timeout=300, kernel_name="python3",
+                   resources={"metadata": {"path": str(ROOT / "lessons")}}).execute()
+    return json.loads(notebook.cells[-1].outputs[-1]["text"])
+
+
+REPORT = ("import json\nfrom adaptive_audit.exercises import grade\n"
+          "print(json.dumps([r.as_dict() for r in grade(globals(), EXERCISE_PARAMETERS)]))")
+
+
+@pytest.mark.parametrize("name", ["11_problems", "12_more_problems"])
+def test_unchanged_student_notebook_scores_zero(name):
+    student = nbformat.read(ROOT / "lessons" / f"{name}.ipynb", as_version=4)
+    low, high = (1, 6) if name.startswith("11") else (7, 9)
+    results = [r for r in _run(student, REPORT) if low <= r["problem"] <= high]
+    assert results and {r["status"] for r in results} == {"not attempted"}
+    assert sum(r["awarded"] for r in results) == 0
+
+
+def test_solutions_pass_for_a_variant():
+    """Another student's parameters: the worked solutions still earn every point."""
+    variant = {2: {"delta_bar": 0.3, "k": 5.0, "epsilon": 2.0}, 3: {"theta": 1.2, "x1_0": 1.8},
+               4: {"theta": 2.5, "theta_hat": 0.5, "x": 0.7}, 5: {"tau": 0.2},
+               6: {"reference_amplitude": 3.2}}
+    solution = nbformat.read(ROOT / "solutions" / "11_problems.ipynb", as_version=4)
+    cell = next(c for c in solution.cells if "parameters" in c.metadata.get("tags", []))
+    cell.source = f"EXERCISE_PARAMETERS = {variant!r}"
+    results = [r for r in _run(solution, REPORT) if r["problem"] <= 6]
+    assert results and all(r["status"] == "passed" for r in results), [
+        r for r in results if r["status"] != "passed"]
+    # and the default answers would not pass this variant's Problem 2
+    assert not results_of(2, {"rho": 0.05, "best_epsilon": 4.0},
+                          variant[2])["rho"].passed
+
+
+def test_grade_runs_every_problem():
+    results = grade({})
+    assert {r.problem for r in results} == set(range(1, 10))
+    assert {r.status for r in results} == {"missing"}
