@@ -44,6 +44,7 @@ lint: $(STAMP)
 benchmark: $(STAMP)
 	$(BIN)/python benchmarks/bench_simulate.py
 	$(BIN)/python benchmarks/bench_report.py
+	$(BIN)/python benchmarks/bench_grade.py
 
 clean:
 	rm -rf $(OUT) .pytest_cache .hypothesis

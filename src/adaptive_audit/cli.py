@@ -87,6 +87,32 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument("--templates", type=Path, metavar="DIR",
                      help="template directory (default: the checkout's report/templates)")
     rep.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+
+    hand = commands.add_parser("assign", help="write the exercise notebooks, one variant per "
+                                              "student of a roster")
+    hand.add_argument("--roster", type=Path, metavar="roster.csv",
+                      help="CSV of student_id,name; each student gets own parameters")
+    hand.add_argument("--out", type=Path, required=True, metavar="DIR")
+
+    grade = commands.add_parser("grade", help="grade a directory of submitted notebooks")
+    grade.add_argument("submissions", type=Path, metavar="SUBMISSIONS",
+                       help="directory with NAME.ipynb files or NAME/ folders (NAME = "
+                            "student id)")
+    grade.add_argument("--out", type=Path, required=True, metavar="DIR",
+                       help="gradebook.csv, summary.html, feedback/, results/")
+    grade.add_argument("--jobs", type=int, default=os.cpu_count() or 1, metavar="N",
+                       help="submissions graded at once (default: all cores)")
+    grade.add_argument("--timeout", type=float, default=600.0, metavar="S",
+                       help="time limit per notebook in seconds (default: 600)")
+    grade.add_argument("--cell-timeout", type=float, default=120.0, metavar="S",
+                       help="time limit per cell in seconds (default: 120)")
+    grade.add_argument("--memory", type=int, default=4096, metavar="MB",
+                       help="memory limit per process in MiB (default: 4096)")
+    grade.add_argument("--roster", type=Path, metavar="roster.csv",
+                       help="names for the gradebook, and a row for each student who "
+                            "submitted nothing")
+    grade.add_argument("--no-pdf", action="store_true", help="HTML feedback only")
+    grade.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     return parser
 
 
@@ -217,13 +243,53 @@ def _report(args: argparse.Namespace) -> int:
     return 0
 
 
+def _assign(args: argparse.Namespace) -> int:
+    from adaptive_audit.grading.assign import assign
+    from adaptive_audit.grading.roster import read_roster
+
+    students = read_roster(args.roster) if args.roster else None
+    _check_writable_directory(args.out, "--out")
+    written = assign(args.out, students)
+    who = f"{len(students)} students" if students else "the lesson's parameters"
+    print(f"wrote {len(written)} files for {who} into {args.out}")
+    return 0
+
+
+def _grade(args: argparse.Namespace) -> int:
+    from adaptive_audit.grading.grader import GradeSettings, grade_submissions
+    from adaptive_audit.grading.roster import read_roster
+
+    settings = GradeSettings(jobs=args.jobs, timeout=args.timeout,
+                             cell_timeout=args.cell_timeout, memory_mb=args.memory,
+                             pdf=not args.no_pdf)
+    roster = read_roster(args.roster) if args.roster else ()
+    _check_writable_directory(args.out, "--out")
+
+    def progress(line: str) -> None:
+        if not args.quiet:
+            print(line, file=sys.stderr, flush=True)
+
+    run = grade_submissions(args.submissions, args.out, settings, roster=roster,
+                            progress=progress)
+    counts: dict[str, int] = {}
+    for record in run.records:
+        counts[record["status"]] = counts.get(record["status"], 0) + 1
+    print(f"{len(run.records)} rows ({run.skipped} unchanged since the last run): "
+          + ", ".join(f"{n} {status}" for status, n in sorted(counts.items())))
+    if not run.sandboxed:
+        print(f"warning: not sandboxed ({run.sandbox})")
+    print(f"wrote {run.paths['gradebook']} and {run.paths['summary']}")
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit status."""
     parser = _parser()
     try:
         args = parser.parse_args(argv)
         handler = {"simulate": _simulate, "case-study": _case_study,
-                   "compare": _compare, "report": _report}[args.command]
+                   "compare": _compare, "report": _report, "assign": _assign,
+                   "grade": _grade}[args.command]
         return handler(args)
     except ValueError as error:
         message = str(error)

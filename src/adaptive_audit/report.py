@@ -131,6 +131,29 @@ def render_html(evidence: Evidence, *, templates: str | Path | None = None,
                           f"{type(error).__name__}: {error}") from error
 
 
+def render_template(name: str, *, templates: str | Path | None = None, **context: Any) -> str:
+    """Render template ``name`` of ``report/templates`` (feedback, summary) with ``context``.
+
+    Raises
+    ------
+    ReportError
+        If the template is missing or broken.
+    """
+    import jinja2
+
+    folder = Path(templates) if templates is not None else templates_directory()
+    env = jinja2.Environment(loader=jinja2.FileSystemLoader(folder), autoescape=True,
+                             undefined=jinja2.StrictUndefined, trim_blocks=True,
+                             lstrip_blocks=True)
+    env.filters["num"] = _number
+    env.filters["flag"] = _flag
+    try:
+        return env.get_template(name).render(**context)
+    except jinja2.TemplateError as error:
+        raise ReportError(f"template {folder / name}: {type(error).__name__}: {error}"
+                          ) from error
+
+
 def render_pdf(html: str) -> bytes:
     """Print ``html`` to PDF with WeasyPrint (no network: only ``data:`` URIs load).
 

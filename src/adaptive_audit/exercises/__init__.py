@@ -83,9 +83,18 @@ def parameters(number: int, overrides: Mapping[Any, Mapping[str, float]] | None 
     return problem(number, hidden=False).resolve(values)
 
 
+def _as_seen_by_students(number: int) -> Problem:
+    """Problem ``number`` with its hidden checks where they can be read (their points
+    are shown), without them where the grader's sandbox hides them."""
+    try:
+        return problem(number)
+    except ImportError:
+        return problem(number, hidden=False)
+
+
 def describe(number: int) -> str:
     """What problem ``number`` asks for: each answer's name, kind and points."""
-    item = problem(number)
+    item = _as_seen_by_students(number)
     lines = [f"Problem {number}: {item.title} ({item.section}), {item.points:g} points"]
     values = parameters(number)
     if values:
@@ -159,7 +168,7 @@ def check(number: int, namespace: Mapping[str, Any]) -> ProblemReport:
 
     Hidden checks are not run here; the report says how many points they hold.
     """
-    full = problem(number)
+    full = _as_seen_by_students(number)
     public = problem(number, hidden=False)
     params = namespace.get("EXERCISE_PARAMETERS") or {}
     values = parameters(number, params)

@@ -199,7 +199,7 @@ def public_problems() -> tuple[Problem, ...]:
                   inputs=lambda v: [(v["delta_bar"], v["k"], v["epsilon"])]),
         )),
         Problem(3, "Unmatched uncertainty", "Sections 6 and 18",
-                {"theta": 1.0, "x1_0": 1.5}, {"theta": (0.6, 1.4), "x1_0": (1.2, 2.0)}, (
+                {"theta": 1.0, "x1_0": 1.5}, {"theta": (0.8, 1.4), "x1_0": (1.4, 2.0)}, (
             Answer("structural_method", "choice", "the course's method for this structure"),
             Answer("virtual_control", "expression",
                    "alpha(x1, r, r_dot, theta_hat, c1): the virtual control for x2",

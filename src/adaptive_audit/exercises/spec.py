@@ -21,8 +21,11 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from adaptive_audit.exercises.extraction import extract_from_request
+
 __all__ = ["KINDS", "Answer", "Check", "Problem", "CheckResult", "NOT_ATTEMPTED",
-           "extract_answers", "grade_answers", "parse_srepr"]
+           "answer_request", "extract_from_request", "extract_answers", "grade_answers",
+           "parse_srepr"]
 
 #: The kinds of answer a problem can ask for.
 KINDS = ("number", "array", "expression", "function", "boolean", "choice", "set")
@@ -208,84 +211,28 @@ class CheckResult:
 # -- extraction (runs where the student's code runs) ---------------------------------------
 
 
-def _plain(value: Any) -> Any:
-    """A JSON-ready copy of a number, array, bool, string or sympy expression."""
-    import numpy as np
+def answer_request(problem: Problem, params: Params | None = None, *, hidden: bool = True
+                   ) -> dict[str, Any]:
+    """What to read from a namespace for ``problem``, as plain data.
 
-    if isinstance(value, (bool, np.bool_)):
-        return {"type": "boolean", "value": bool(value)}
-    if isinstance(value, (int, float, np.integer, np.floating)):
-        number = float(value)
-        return {"type": "number", "value": number if math.isfinite(number) else repr(number)}
-    if isinstance(value, str):
-        return {"type": "string", "value": value}
-    if isinstance(value, (np.ndarray, list, tuple)):
-        array = np.asarray(value, dtype=object if isinstance(value, (list, tuple)) and value
-                           and isinstance(value[0], str) else None)
-        if array.dtype.kind in "fiub":
-            data = np.asarray(array, dtype=float)
-            return {"type": "array", "shape": list(data.shape),
-                    "value": [v if math.isfinite(v) else repr(v) for v in data.ravel()]}
-        return {"type": "sequence", "value": [str(v) for v in value]}
-    try:
-        import sympy
-
-        if isinstance(value, sympy.Basic):
-            if value.is_number and not value.free_symbols:
-                try:
-                    return {"type": "number", "value": float(value)}
-                except TypeError:
-                    pass
-            return {"type": "expression", "value": sympy.srepr(value)}
-    except ImportError:  # pragma: no cover - sympy is installed with the exercises
-        pass
-    return {"type": "unsupported", "value": type(value).__name__}
+    ``{"answers": [{"name", "kind"}], "calls": {answer: {check id: [arguments]}}}``:
+    the inputs of hidden checks are included (as data only) when ``hidden``.
+    """
+    values = problem.resolve(params)
+    calls: dict[str, dict[str, list[list[Any]]]] = {}
+    for check in problem.checks:
+        if check.inputs is None or (check.hidden and not hidden):
+            continue
+        calls.setdefault(check.answer, {})[check.id] = [list(a) for a in check.inputs(values)]
+    return {"answers": [{"name": a.name, "kind": a.kind} for a in problem.answers],
+            "calls": calls}
 
 
 def extract_answers(problem: Problem, namespace: Mapping[str, Any],
                     params: Params | None = None, *, hidden: bool = True
                     ) -> dict[str, Any]:
-    """Read ``problem``'s answers from ``namespace`` as plain data.
-
-    Functions are called on each check's inputs (hidden checks' inputs only when
-    ``hidden``); a ``NotImplementedError`` marks the answer as not attempted, any
-    other exception is recorded with its message.
-    """
-    values = problem.resolve(params)
-    extracted: dict[str, Any] = {}
-    for answer in problem.answers:
-        if answer.name not in namespace:
-            extracted[answer.name] = {"status": "missing"}
-            continue
-        value = namespace[answer.name]
-        if value is NOT_ATTEMPTED or (type(value).__name__ == "_NotAttempted"):
-            extracted[answer.name] = {"status": "not attempted"}
-            continue
-        if answer.kind != "function":
-            extracted[answer.name] = {"status": "ok", **_plain(value)}
-            continue
-        if not callable(value):
-            extracted[answer.name] = {"status": "ok", "type": "not callable",
-                                      "value": type(value).__name__}
-            continue
-        outputs: dict[str, Any] = {}
-        for check in problem.checks:
-            if check.answer != answer.name or check.inputs is None or (check.hidden and
-                                                                       not hidden):
-                continue
-            results = []
-            for arguments in check.inputs(values):
-                try:
-                    results.append({"status": "ok", **_plain(value(*arguments))})
-                except NotImplementedError:
-                    results = "not attempted"
-                    break
-                except Exception as error:  # the student's function may raise anything
-                    results.append({"status": "error",
-                                    "value": f"{type(error).__name__}: {error}"[:300]})
-            outputs[check.id] = results
-        extracted[answer.name] = {"status": "ok", "type": "function", "value": outputs}
-    return extracted
+    """Read ``problem``'s answers from ``namespace`` as plain data (in this process)."""
+    return extract_from_request(namespace, answer_request(problem, params, hidden=hidden))
 
 
 # -- comparison (runs in the grader's own process) ----------------------------------------

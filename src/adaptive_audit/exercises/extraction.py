@@ -1,0 +1,92 @@
+"""Reading a notebook's answers as plain data: the part of grading that runs in the kernel.
+
+Kept free of dataclasses and of the rest of the package, so the grader can execute
+a fresh copy of this file's source inside a student's kernel (see
+:mod:`adaptive_audit.grading.worker`): patching the imported module there changes
+nothing.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+__all__ = ["extract_from_request"]
+
+
+def _plain(value: Any) -> Any:
+    """A JSON-ready copy of a number, array, bool, string or sympy expression."""
+    import numpy as np
+
+    if isinstance(value, (bool, np.bool_)):
+        return {"type": "boolean", "value": bool(value)}
+    if isinstance(value, (int, float, np.integer, np.floating)):
+        number = float(value)
+        return {"type": "number", "value": number if math.isfinite(number) else repr(number)}
+    if isinstance(value, str):
+        return {"type": "string", "value": value}
+    if isinstance(value, (np.ndarray, list, tuple)):
+        array = np.asarray(value, dtype=object if isinstance(value, (list, tuple)) and value
+                           and isinstance(value[0], str) else None)
+        if array.dtype.kind in "fiub":
+            data = np.asarray(array, dtype=float)
+            return {"type": "array", "shape": list(data.shape),
+                    "value": [v if math.isfinite(v) else repr(v) for v in data.ravel()]}
+        return {"type": "sequence", "value": [str(v) for v in value]}
+    try:
+        import sympy
+
+        if isinstance(value, sympy.Basic):
+            if value.is_number and not value.free_symbols:
+                try:
+                    return {"type": "number", "value": float(value)}
+                except TypeError:
+                    pass
+            return {"type": "expression", "value": sympy.srepr(value)}
+    except ImportError:  # pragma: no cover - sympy is installed with the exercises
+        pass
+    return {"type": "unsupported", "value": type(value).__name__}
+
+
+def extract_from_request(namespace: Mapping[str, Any], request: Mapping[str, Any]
+                         ) -> dict[str, Any]:
+    """Read the answers ``request`` names from ``namespace`` as plain data.
+
+    Functions are called on the request's inputs; a ``NotImplementedError`` marks the
+    answer as not attempted, any other exception is recorded with its message.
+    Self-contained (numpy and sympy aside), so the grader can run a fresh copy of
+    this module's source in a student's kernel, out of reach of any monkeypatching.
+    """
+    extracted: dict[str, Any] = {}
+    for entry in request["answers"]:
+        name, kind = entry["name"], entry["kind"]
+        if name not in namespace:
+            extracted[name] = {"status": "missing"}
+            continue
+        value = namespace[name]
+        if type(value).__name__ == "_NotAttempted":
+            extracted[name] = {"status": "not attempted"}
+            continue
+        if kind != "function":
+            extracted[name] = {"status": "ok", **_plain(value)}
+            continue
+        if not callable(value):
+            extracted[name] = {"status": "ok", "type": "not callable",
+                               "value": type(value).__name__}
+            continue
+        outputs: dict[str, Any] = {}
+        for check_id, inputs in request["calls"].get(name, {}).items():
+            results: Any = []
+            for arguments in inputs:
+                try:
+                    results.append({"status": "ok", **_plain(value(*arguments))})
+                except NotImplementedError:
+                    results = "not attempted"
+                    break
+                except Exception as error:  # the student's function may raise anything
+                    results.append({"status": "error",
+                                    "value": f"{type(error).__name__}: {error}"[:300]})
+            outputs[check_id] = results
+        extracted[name] = {"status": "ok", "type": "function", "value": outputs}
+    return extracted

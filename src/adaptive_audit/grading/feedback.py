@@ -1,0 +1,91 @@
+"""Feedback for each student and the class summary, rendered from the result records.
+
+A student's feedback shows the score, every check (expected against got for public
+checks; for hidden ones only pass or fail and the hint, since their records hold no
+expected values or inputs), the notes (time limits, errors in cells) and the
+student's own figures.  The summary shows the score distribution and the pass rate
+of every problem and check, and says whether the run was sandboxed.
+"""
+
+from __future__ import annotations
+
+import base64
+import datetime as _dt
+import io
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from adaptive_audit.export import replace_files
+
+__all__ = ["write_feedback", "write_summary"]
+
+
+def write_feedback(record: dict[str, Any], folder: Path, *, pdf: bool = True) -> list[Path]:
+    """Write ``folder/NAME.html`` (and ``.pdf``) for one result record."""
+    from adaptive_audit.report import ReportError, render_pdf, render_template
+
+    by_problem: dict[str, list[dict[str, Any]]] = {}
+    for check in record["checks"]:
+        by_problem.setdefault(str(check["problem"]), []).append(check)
+    html = render_template("feedback.html.j2", record=record, by_problem=by_problem,
+                           built_at=_dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"))
+    files = {folder / f"{record['submission']}.html": html.encode("utf-8")}
+    if pdf:
+        try:
+            files[folder / f"{record['submission']}.pdf"] = render_pdf(html)
+        except ReportError as error:
+            record["message"] = "; ".join(filter(None, [record["message"],
+                                                        f"no PDF feedback: {error}"]))
+    replace_files(files)
+    return sorted(files)
+
+
+def _histogram(scores: Sequence[float], points: float) -> str:
+    from adaptive_audit import plotting
+
+    fig, ax = plotting.figure(size=(6.0, 2.8))
+    bins = max(5, min(20, int(points) + 1)) if points else 5
+    ax.hist(scores, bins=bins, range=(0, points or 1), color="tab:blue", edgecolor="white")
+    ax.set(xlabel=f"score (of {points:g})", ylabel="submissions",
+           title="Score distribution")
+    ax.grid(True, alpha=0.3)
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=100, metadata={"Software": None})
+    return base64.b64encode(buffer.getvalue()).decode("ascii")
+
+
+def write_summary(rows: Sequence[dict[str, Any]], path: Path, *, sandboxed: bool,
+                  sandbox: str) -> Path:
+    """Write the class summary: distribution, per-problem and per-check pass rates."""
+    from adaptive_audit.report import render_template
+
+    graded = [r for r in rows if r["checks"]]
+    points = max((r["points"] for r in rows), default=0.0)
+    problems: dict[str, dict[str, float]] = {}
+    checks: dict[tuple[str, str], dict[str, Any]] = {}
+    for r in graded:
+        for number, entry in r["problems"].items():
+            slot = problems.setdefault(number, {"score": 0.0, "points": 0.0, "full": 0})
+            slot["score"] += entry["score"]
+            slot["points"] += entry["points"]
+            slot["full"] += entry["score"] == entry["points"]
+        for c in r["checks"]:
+            slot = checks.setdefault((str(c["problem"]), c["check"]),
+                                     {"passed": 0, "total": 0, "hidden": c["hidden"],
+                                      "points": c["points"]})
+            slot["total"] += 1
+            slot["passed"] += c["status"] == "passed"
+    statuses: dict[str, int] = {}
+    for r in rows:
+        statuses[r["status"]] = statuses.get(r["status"], 0) + 1
+    html = render_template(
+        "summary.html.j2", rows=rows, graded=len(graded), statuses=statuses,
+        problems=dict(sorted(problems.items(), key=lambda kv: int(kv[0]))),
+        checks=dict(sorted(checks.items(), key=lambda kv: (int(kv[0][0]), kv[0][1]))),
+        histogram=_histogram([r["score"] for r in rows if r["status"] != "no-submission"],
+                             points),
+        sandboxed=sandboxed, sandbox=sandbox,
+        built_at=_dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"))
+    replace_files({path: html.encode("utf-8")})
+    return path

@@ -1,0 +1,88 @@
+"""The class roster and each student's problem variant.
+
+A student's parameters are drawn from the ranges each problem declares sound, by a
+hash of the student id: the same id always gets the same numbers, different ids get
+different ones, and no random state is shared between students.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+from adaptive_audit.exercises import problems
+
+__all__ = ["Student", "read_roster", "variant_parameters", "STUDENT_ID"]
+
+#: What a student id may look like (it names files and folders).
+STUDENT_ID = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
+
+
+@dataclass(frozen=True)
+class Student:
+    id: str
+    name: str
+
+
+def read_roster(path: str | Path) -> tuple[Student, ...]:
+    """Read ``student_id,name`` rows (a header row is optional).
+
+    Raises
+    ------
+    ValueError
+        For a missing file, a bad id (naming the row), a duplicate id, or no rows.
+    """
+    source = Path(path)
+    try:
+        text = source.read_text(encoding="utf-8-sig")
+    except FileNotFoundError:
+        raise ValueError(f"{source}: no such roster file.") from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise ValueError(f"{source}: cannot be read ({error}).") from None
+    students: list[Student] = []
+    seen: set[str] = set()
+    for number, row in enumerate(csv.reader(text.splitlines()), start=1):
+        if not row or not any(cell.strip() for cell in row):
+            continue
+        if number == 1 and row[0].strip().lower() in ("student_id", "id", "student"):
+            continue
+        student_id = row[0].strip()
+        name = row[1].strip() if len(row) > 1 else ""
+        if not STUDENT_ID.match(student_id):
+            raise ValueError(f"{source}, row {number}: student id {student_id!r} is not "
+                             "allowed; use letters, digits, '_', '.', '-' (at most 64).")
+        if student_id in seen:
+            raise ValueError(f"{source}, row {number}: student id {student_id!r} appears "
+                             "twice.")
+        seen.add(student_id)
+        students.append(Student(student_id, name))
+    if not students:
+        raise ValueError(f"{source}: the roster has no students.")
+    return tuple(students)
+
+
+def _unit(student_id: str, problem: int, name: str) -> float:
+    digest = hashlib.sha256(f"adaptive-audit/{student_id}/{problem}/{name}".encode()).digest()
+    return int.from_bytes(digest[:8], "big") / 2**64
+
+
+def variant_parameters(student_id: str | None) -> dict[int, dict[str, float]]:
+    """Problem number to parameters for ``student_id`` (``None``: the lesson's values).
+
+    Each value is drawn uniformly from its problem's declared range and rounded to
+    three significant digits, so the numbers read well in the notebook.
+    """
+    variant: dict[int, dict[str, float]] = {}
+    if student_id is None:
+        return variant
+    for item in problems(hidden=False):
+        chosen = {}
+        for name, (low, high) in item.ranges.items():
+            value = low + (high - low) * _unit(student_id, item.number, name)
+            chosen[name] = float(f"{value:.3g}")
+        if chosen:
+            variant[item.number] = chosen
+    return variant
