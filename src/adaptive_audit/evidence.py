@@ -392,8 +392,11 @@ STEPS: tuple[tuple[str, Callable[..., None]], ...] = (
 
 def _versions() -> dict[str, str]:
     versions = {"adaptive-audit": __version__, "python": platform.python_version()}
-    for name in (*_PACKAGES, "jinja2"):
-        versions[name] = metadata.version(name)
+    for name in (*_PACKAGES, "jinja2", "weasyprint"):
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = "not installed"
     return versions
 
 

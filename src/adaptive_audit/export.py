@@ -131,3 +131,13 @@ def replace_files(files: Mapping[Path, bytes]) -> None:
         for temporary, _ in staged:
             if os.path.exists(temporary):
                 os.unlink(temporary)
+
+
+def read_input_text(path: Path, what: str = "file", encoding: str = "utf-8") -> str:
+    """Read a user's input file; ``ValueError`` naming the file says what went wrong."""
+    try:
+        return path.read_text(encoding=encoding)
+    except FileNotFoundError:
+        raise ValueError(f"{path}: no such {what}.") from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise ValueError(f"{path}: cannot be read ({error}).") from None

@@ -190,13 +190,10 @@ def load_report_settings(path: str | Path | None) -> ReportSettings:
     """
     if path is None:
         return ReportSettings()
+    from adaptive_audit.export import read_input_text
+
     source = Path(path)
-    try:
-        text = source.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ValueError(f"{source}: no such file.") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise ValueError(f"{source}: cannot be read ({error}).") from None
+    text = read_input_text(source)
     try:
         document = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:

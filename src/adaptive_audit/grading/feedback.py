@@ -50,6 +50,9 @@ def _histogram(scores: Sequence[float], points: float) -> str:
     ax.set(xlabel=f"score (of {points:g})", ylabel="submissions",
            title="Score distribution")
     ax.grid(True, alpha=0.3)
+    from matplotlib.ticker import MaxNLocator
+
+    ax.yaxis.set_major_locator(MaxNLocator(integer=True))
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=100, metadata={"Software": None})
     return base64.b64encode(buffer.getvalue()).decode("ascii")

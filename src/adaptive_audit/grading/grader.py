@@ -461,7 +461,9 @@ def grade_submissions(directory: str | Path, out: str | Path,
             finish(record)
             done += 1
             if progress is not None:
-                progress(f"[{done}/{len(todo)}] {submission.name}: {record['status']}, "
+                filled = round(20 * done / len(todo))
+                progress(f"[{done}/{len(todo)}] {'#' * filled}{'.' * (20 - filled)} "
+                         f"{submission.name}: {record['status']}, "
                          f"{record['score']:g}/{record['points']:g} points "
                          f"({record['seconds']:.1f} s)")
     rows = ordered()

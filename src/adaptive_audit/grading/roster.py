@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from adaptive_audit.exercises import problems
+from adaptive_audit.export import read_input_text
 
 __all__ = ["Student", "read_roster", "variant_parameters", "STUDENT_ID"]
 
@@ -36,12 +37,7 @@ def read_roster(path: str | Path) -> tuple[Student, ...]:
         For a missing file, a bad id (naming the row), a duplicate id, or no rows.
     """
     source = Path(path)
-    try:
-        text = source.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise ValueError(f"{source}: no such roster file.") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise ValueError(f"{source}: cannot be read ({error}).") from None
+    text = read_input_text(source, "roster file", encoding="utf-8-sig")
     students: list[Student] = []
     seen: set[str] = set()
     for number, row in enumerate(csv.reader(text.splitlines()), start=1):
