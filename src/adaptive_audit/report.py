@@ -93,6 +93,18 @@ def _flag(value: bool, yes: str = "yes", no: str = "no") -> Any:
     return Markup(f'<span class="flag {"on" if value else "off"}">{yes if value else no}</span>')
 
 
+def _environment(folder: Path) -> Any:
+    """Jinja2 over ``folder``: autoescaped, strict about undefined names, our filters."""
+    import jinja2
+
+    env = jinja2.Environment(loader=jinja2.FileSystemLoader(folder), autoescape=True,
+                             undefined=jinja2.StrictUndefined, trim_blocks=True,
+                             lstrip_blocks=True)
+    env.filters["num"] = _number
+    env.filters["flag"] = _flag
+    return env
+
+
 def render_html(evidence: Evidence, *, templates: str | Path | None = None,
                 built_at: str | None = None) -> str:
     """Render ``design_audit.html.j2`` with ``evidence``.
@@ -110,11 +122,7 @@ def render_html(evidence: Evidence, *, templates: str | Path | None = None,
     if not (folder / f"{REPORT_NAME}.html.j2").is_file():
         raise ReportError(f"report template {folder / (REPORT_NAME + '.html.j2')} not found; "
                           "pass --templates DIR with design_audit.html.j2 and style.css.")
-    env = jinja2.Environment(loader=jinja2.FileSystemLoader(folder), autoescape=True,
-                             undefined=jinja2.StrictUndefined, trim_blocks=True,
-                             lstrip_blocks=True)
-    env.filters["num"] = _number
-    env.filters["flag"] = _flag
+    env = _environment(folder)
     equations = {name: equation_data_uri(name) for name in EQUATIONS}
     try:
         template = env.get_template(f"{REPORT_NAME}.html.j2")
@@ -142,11 +150,7 @@ def render_template(name: str, *, templates: str | Path | None = None, **context
     import jinja2
 
     folder = Path(templates) if templates is not None else templates_directory()
-    env = jinja2.Environment(loader=jinja2.FileSystemLoader(folder), autoescape=True,
-                             undefined=jinja2.StrictUndefined, trim_blocks=True,
-                             lstrip_blocks=True)
-    env.filters["num"] = _number
-    env.filters["flag"] = _flag
+    env = _environment(folder)
     try:
         return env.get_template(name).render(**context)
     except jinja2.TemplateError as error:
