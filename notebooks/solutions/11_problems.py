@@ -110,8 +110,8 @@ with answer("rho", "best_epsilon"):
     ### BEGIN SOLUTION
     rho = p2["delta_bar"] / np.sqrt(2 * p2["epsilon"] * (p2["k"] - p2["epsilon"] / 2))
     best_epsilon = p2["k"]
-    ### END SOLUTION
     print(f"rho = {rho:.6g}, best epsilon = {best_epsilon:g}")
+    ### END SOLUTION
 
 
 def radius(delta_bar, k, epsilon):

@@ -45,8 +45,8 @@ with answer("excitation", "lambda_min", "constant_reference_pe"):
     excitation = np.array([[a**2 / 2, 3 * a**4 / 8], [3 * a**4 / 8, 5 * a**6 / 16]])
     lambda_min = float(np.linalg.eigvalsh(excitation)[0])
     constant_reference_pe = False
-    ### END SOLUTION
     print(np.round(excitation, 6), f"lambda_min = {lambda_min:.6g}")
+    ### END SOLUTION
 
 # %%
 check(7, globals())

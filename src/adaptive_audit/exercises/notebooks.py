@@ -68,8 +68,8 @@ def student_notebook(solution: Any) -> Any:
             continue
         new = copy.deepcopy(cell)
         if SOLUTION_TAG in tags:
-            if cell.cell_type != "markdown":
-                continue
+            if cell.cell_type != "markdown" or (cells and cells[-1].source == PROMPT):
+                continue  # one prompt stands for a run of solution cells
             new.source = PROMPT
             new.metadata["tags"] = [*sorted(tags - {SOLUTION_TAG}), "answer"]
         elif cell.cell_type == "code":
