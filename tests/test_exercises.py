@@ -248,3 +248,17 @@ def test_grade_runs_every_problem():
     results = grade({})
     assert {r.problem for r in results} == set(range(1, 10))
     assert {r.status for r in results} == {"missing"}
+
+
+def test_functions_earn_partial_credit():
+    # right only where epsilon = k (the hidden inputs: (0.3, 5, 2), (0.1, 2, 3.9), (1, 10, 10))
+    def radius(delta_bar, k, epsilon):
+        return delta_bar / k
+
+    results = results_of(2, {"rho": 0.05, "best_epsilon": 4.0, "radius": radius})
+    hidden = results["radius_hidden"]
+    # 1 of 3 inputs agrees: 2 points * 1/3
+    assert hidden.status == "partial" and hidden.awarded == pytest.approx(2 / 3, abs=1e-6)
+    assert hidden.message.startswith("hidden check partly passed")
+    assert "(0.3" not in hidden.message
+    assert results["radius_public"].status == "passed"  # eps = k = 4 in the problem

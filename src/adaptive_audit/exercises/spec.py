@@ -185,8 +185,9 @@ class Problem:
 class CheckResult:
     """The outcome of one check.
 
-    ``status`` is ``passed``, ``failed``, ``not attempted``, ``missing`` (the name is
-    not defined) or ``error`` (the student's function raised).
+    ``status`` is ``passed``, ``partial`` (a function right on some of the inputs:
+    that share of the points), ``failed``, ``not attempted`` or ``missing`` (the name
+    is not defined).
     """
 
     problem: int
@@ -376,11 +377,13 @@ def grade_answers(problem: Problem, extracted: Mapping[str, Any], params: Params
                                   else f"`{name}` is not defined"))
             continue
         answer = problem.answer(check.answer)
+        share = 0.0  # for a function: the share of inputs it is right on
         try:
             if check.accept is not None:
                 ok, message = check.accept({n: d for n, d in datas.items()}, values)
             elif answer.kind == "function":
-                ok, message = _compare_function(check, answer, datas[check.answer], values)
+                ok, message, share = _compare_function(check, answer, datas[check.answer],
+                                                       values)
             else:
                 ok, message = _compare(check, answer, datas[check.answer],
                                        check.expected(values) if check.expected else None)
@@ -391,26 +394,31 @@ def grade_answers(problem: Problem, extracted: Mapping[str, Any], params: Params
             results.append(result("not attempted", message))
             continue
         if check.hidden:
-            message = "hidden check passed" if ok else "hidden check failed" + (
-                f"; hint: {check.hint}" if check.hint else "")
+            outcome = "passed" if ok else "partly passed" if share > 0 else "failed"
+            message = f"hidden check {outcome}" + (
+                f"; hint: {check.hint}" if check.hint and not ok else "")
         elif not ok and check.hint:
             message += f"; hint: {check.hint}"
+        if not ok and share > 0:
+            # partial credit: the share of the inputs on which the function is right
+            results.append(result("partial", message, round(check.points * share, 6)))
+            continue
         results.append(result("passed" if ok else "failed", message,
                               check.points if ok else 0.0))
     return results
 
 
 def _compare_function(check: Check, answer: Answer, data: dict[str, Any], values: Params
-                      ) -> tuple[bool | None, str]:
+                      ) -> tuple[bool | None, str, float]:
     if data.get("type") != "function":
-        return False, f"`{answer.name}` must be a function, got {data.get('value')}"
+        return False, f"`{answer.name}` must be a function, got {data.get('value')}", 0.0
     outputs = data["value"].get(check.id)
     if outputs == "not attempted":
-        return None, f"`{answer.name}` is not attempted"
+        return None, f"`{answer.name}` is not attempted", 0.0
     inputs = check.inputs(values) if check.inputs else []
     wants = check.expected(values) if check.expected else []
     if not isinstance(outputs, list) or len(outputs) != len(inputs):
-        return False, f"`{answer.name}` was not evaluated on every input"
+        return False, f"`{answer.name}` was not evaluated on every input", 0.0
     failures = []
     for arguments, want, out in zip(inputs, wants, outputs):
         call = f"{answer.name}{tuple(arguments)}"
@@ -421,8 +429,10 @@ def _compare_function(check: Check, answer: Answer, data: dict[str, Any], values
             failures.append(f"{call}: expected {_describe(float(want))}, got "
                             f"{_describe(out.get('value'))}")
     if failures:
-        return False, "; ".join(failures[:3])
-    return True, f"{len(inputs)} input(s) agree"
+        right = len(inputs) - len(failures)
+        return False, f"{right} of {len(inputs)} input(s) agree; " + "; ".join(failures[:3]), \
+            right / len(inputs)
+    return True, f"{len(inputs)} input(s) agree", 1.0
 
 
 def select(results: Sequence[CheckResult], *, hidden: bool) -> list[CheckResult]:
