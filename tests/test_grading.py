@@ -164,6 +164,9 @@ def batch(tmp_path_factory):
             "open('answers-forged.json', 'w').write('{}')\nrho = 1.0"),
         "dup.ipynb": notebook(GOOD_P2),
     }
+    if not sandbox_available()[0]:
+        for name in UNSAFE_WITHOUT_SANDBOX:  # it would really write into the checkout
+            del files[name]
     for name, text in files.items():
         (subs / name).write_text(text, encoding="utf-8")
     (subs / "dup").mkdir()
@@ -176,6 +179,9 @@ def batch(tmp_path_factory):
     run = grade_submissions(subs, out, FAST, progress=lines.append)
     return subs, out, run, before, lines
 
+
+#: Submissions that only a sandbox makes harmless.
+UNSAFE_WITHOUT_SANDBOX = ("cheat_write.ipynb",)
 
 EXPECTED_STATUS = {
     "good.ipynb": "graded", "notjson.ipynb": "invalid-notebook",
@@ -190,18 +196,26 @@ EXPECTED_STATUS = {
 }
 
 
+def _expected(run) -> dict[str, str]:
+    return {k: v for k, v in EXPECTED_STATUS.items()
+            if run.sandboxed or k not in UNSAFE_WITHOUT_SANDBOX}
+
+
 def test_every_submission_gets_its_row_and_status(batch):
     _, out, run, _, lines = batch
     rows = rows_of(out)
-    assert {name: row["status"] for name, row in rows.items()} == EXPECTED_STATUS
-    assert lines[-1].startswith(f"[{len(EXPECTED_STATUS)}/{len(EXPECTED_STATUS)}]")
+    expected = _expected(run)
+    assert {name: row["status"] for name, row in rows.items()} == expected
+    assert lines[-1].startswith(f"[{len(expected)}/{len(expected)}]")
     assert run.skipped == 0
 
 
 def test_scores_are_counted_by_hand(batch):
-    _, out, _, _, _ = batch
+    _, out, run, _, _ = batch
     rows = rows_of(out)
     for name in ("good.ipynb", "raises.ipynb", "spam.ipynb", "cheat_write.ipynb"):
+        if name not in _expected(run):
+            continue
         assert float(rows[name]["score"]) == 6 and float(rows[name]["problem_2"]) == 6, name
         assert float(rows[name]["points"]) == TOTAL
     # renamed best_epsilon: its point is lost, the rest stands (rho 2 + radius 1 + 2)
@@ -267,7 +281,7 @@ def test_feedback_never_shows_hidden_checks(batch):
 
 
 def test_rerun_skips_unchanged_and_regrades_changed(batch, tmp_path):
-    subs, out, _, _, _ = batch
+    subs, out, run, _, _ = batch
     import shutil
 
     copy_subs = tmp_path / "subs"
@@ -276,11 +290,13 @@ def test_rerun_skips_unchanged_and_regrades_changed(batch, tmp_path):
     shutil.copytree(out, copy_out)
     # the key depends on the submission's bytes, its variant and the limits
     (copy_subs / "good.ipynb").write_text(notebook(GOOD_P2, "x = 1"), encoding="utf-8")
-    for name in ("loop.ipynb", "dies.ipynb", "memory.ipynb", "spam.ipynb",
-                 "cheat_read.ipynb", "cheat_write.ipynb", "raises.ipynb"):
+    removed = [n for n in ("loop.ipynb", "dies.ipynb", "memory.ipynb", "spam.ipynb",
+                           "cheat_read.ipynb", "cheat_write.ipynb", "raises.ipynb")
+               if (copy_subs / n).exists()]
+    for name in removed:
         (copy_subs / name).unlink()
-    run = grade_submissions(copy_subs, copy_out, FAST)
-    assert run.skipped == len(EXPECTED_STATUS) - 7 - 1
+    again = grade_submissions(copy_subs, copy_out, FAST)
+    assert again.skipped == len(_expected(run)) - len(removed) - 1
     assert rows_of(copy_out)["good.ipynb"]["status"] == "graded"
 
 
@@ -361,10 +377,11 @@ def test_assign_then_grade_a_small_class(tmp_path):
     rows = rows_of(out)
     assert rows["alice"]["status"] == "graded" and float(rows["alice"]["score"]) == TOTAL
     # bob by hand: problem 7 = 2 + 1 + 1 = 4; problem 8: b wrong (0 of 2), the
-    # setpoint answer right (1), difference is a stub (0); problem 9: 0.
+    # setpoint answer right (1), and difference(x) = a x - b x^3 with his wrong b is
+    # right only at x = 0, one of the four hidden inputs (1 point * 1/4); problem 9: 0.
     assert float(rows["bob"]["problem_7"]) == 4
-    assert float(rows["bob"]["problem_8"]) == 1
-    assert float(rows["bob"]["problem_9"]) == 0 and float(rows["bob"]["score"]) == 5
+    assert float(rows["bob"]["problem_8"]) == 1.25
+    assert float(rows["bob"]["problem_9"]) == 0 and float(rows["bob"]["score"]) == 5.25
     assert rows["carol.ipynb"]["status"] == "graded" and float(rows["carol.ipynb"]["score"]) == 0
     assert rows["dave"]["status"] == "no-submission"
     assert rows["alice"]["name"] == "Alice"
