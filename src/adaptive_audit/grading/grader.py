@@ -304,7 +304,8 @@ def _judge(answers: dict[str, dict[str, Any]], variant: dict[int, dict[str, floa
 
 
 def _grade_one(submission: Submission, settings: GradeSettings, sandboxed: bool,
-               hide: Sequence[Path], students: dict[str, Student]) -> dict[str, Any]:
+               hide: Sequence[Path], students: dict[str, Student], scratch_root: Path
+               ) -> dict[str, Any]:
     from adaptive_audit.exercises import problems
 
     started = time.perf_counter()
@@ -324,8 +325,10 @@ def _grade_one(submission: Submission, settings: GradeSettings, sandboxed: bool,
     if submission.problem is None:
         parts = []
         for notebook in submission.notebooks:
-            with tempfile.TemporaryDirectory(prefix="adaptive-audit-grade-") as scratch:
-                part = _run_notebook(notebook, Path(scratch), variant, settings, sandboxed, hide)
+            with tempfile.TemporaryDirectory(dir=scratch_root) as scratch:
+                (Path(scratch) / "tmp").mkdir()
+                part = _run_notebook(notebook, Path(scratch), variant, settings, sandboxed,
+                                     [*hide, scratch_root])
             part["notebook"] = notebook.name
             parts.append(part)
             record["cell_errors"] += [f"{notebook.name}, {e}" for e in part["cell_errors"]]
@@ -451,9 +454,12 @@ def grade_submissions(directory: str | Path, out: str | Path,
         progress(f"{len(submissions)} submission(s): {len(todo)} to grade, {skipped} unchanged "
                  f"since the last run; sandbox: {sandbox if sandboxed else 'NONE - ' + sandbox}")
     done = 0
-    with ThreadPoolExecutor(max_workers=chosen.jobs) as pool:
-        futures = {pool.submit(_grade_one, s, chosen, sandboxed, hide, students): (s, key)
-                   for s, key in todo}
+    # Every submission's scratch directory lies in one root the sandbox hides, so no
+    # kernel sees another's files; its own is bound back in.
+    with tempfile.TemporaryDirectory(prefix="adaptive-audit-grade-") as scratch_root, \
+            ThreadPoolExecutor(max_workers=chosen.jobs) as pool:
+        futures = {pool.submit(_grade_one, s, chosen, sandboxed, hide, students,
+                               Path(scratch_root)): (s, key) for s, key in todo}
         for future in as_completed(futures):
             submission, key = futures[future]
             record = future.result()

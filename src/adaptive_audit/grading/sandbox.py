@@ -55,21 +55,39 @@ def sandbox_available() -> tuple[bool, str]:
     return True, version or "bubblewrap"
 
 
+def _needed_under(folder: Path) -> list[Path]:
+    """What the kernel needs that lies below ``folder``: Python, the venv, the checkout."""
+    needed = {Path(sys.prefix).resolve(), Path(sys.base_prefix).resolve(),
+              _package().parents[1].resolve()}
+    return sorted(p for p in needed if p.is_relative_to(folder))
+
+
 def sandboxed_command(argv: Sequence[str], scratch: Path, hide: Sequence[Path] = ()
                       ) -> list[str]:
-    """``argv`` wrapped in bubblewrap, with ``scratch`` the only writable directory."""
+    """``argv`` wrapped in bubblewrap, with ``scratch`` the only writable directory.
+
+    ``/tmp`` is a private tmpfs; whatever the kernel needs below it (a checkout or a
+    virtual environment there) is bound back read-only.  The hidden directories are
+    empty read-only tmpfs mounts; hidden files read as empty.
+    """
+    temporary = Path("/tmp").resolve()
     command = ["bwrap", "--ro-bind", "/", "/", "--dev", "/dev", "--proc", "/proc",
-               "--tmpfs", "/tmp"]
+               "--tmpfs", str(temporary)]
+    for path in _needed_under(temporary):
+        command += ["--ro-bind", str(path), str(path)]
+    hidden_dirs = []
     for path in hidden_paths(hide):
-        if scratch.resolve().is_relative_to(path):
-            continue  # never hide the scratch directory itself
         if path.is_dir():
-            command += ["--tmpfs", str(path), "--remount-ro", str(path)]
+            command += ["--tmpfs", str(path)]
+            hidden_dirs.append(path)
         else:
             command += ["--ro-bind", "/dev/null", str(path)]
-    command += ["--bind", str(scratch), str(scratch), "--chdir", str(scratch),
-                "--unshare-all", "--die-with-parent", "--new-session",
-                "--setenv", "HOME", str(scratch)]
+    command += ["--bind", str(scratch), str(scratch)]
+    for path in hidden_dirs:
+        command += ["--remount-ro", str(path)]
+    command += ["--chdir", str(scratch), "--unshare-all", "--die-with-parent",
+                "--new-session", "--setenv", "HOME", str(scratch),
+                "--setenv", "TMPDIR", str(scratch / "tmp")]
     return command + list(argv)
 
 
