@@ -335,7 +335,7 @@ def test_failing_experiment_leaves_the_previous_report(built, monkeypatch):
     before = _snapshot(out)
     cache_before = sorted(p.name for p in (out / ".cache").iterdir())
 
-    def broken(settings, state):
+    def broken(settings, state, progress=None):
         raise FloatingPointError("overflow in the tau sweep")
 
     steps = tuple((name, broken if name == "tau sweep" else step)

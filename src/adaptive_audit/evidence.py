@@ -14,11 +14,9 @@ libraries' versions), so a rebuild with nothing changed runs no experiment.
 
 from __future__ import annotations
 
-import base64
 import dataclasses
 import datetime as _dt
 import hashlib
-import io
 import json
 import math
 import platform
@@ -119,12 +117,6 @@ def _finite(value: float | None) -> float | None:
     return value if math.isfinite(value) else None
 
 
-def _png(fig: Any) -> str:
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=110, metadata={"Software": None})
-    return base64.b64encode(buffer.getvalue()).decode("ascii")
-
-
 def code_fingerprint() -> str:
     """SHA-256 over the library's and the ports' sources and the numerical versions."""
     digest = hashlib.sha256()
@@ -177,7 +169,8 @@ def _monitor(audit: StructuralAudit, name: str) -> dict[str, Any]:
 # -- the steps -------------------------------------------------------------------------------
 
 
-def _case_study(settings: ReportSettings, state: dict[str, Any]) -> None:
+def _case_study(settings: ReportSettings, state: dict[str, Any],
+                progress: Progress | None = None) -> None:
     from adaptive_audit import plotting
 
     case = run_case_study(settings.configuration)
@@ -191,7 +184,7 @@ def _case_study(settings: ReportSettings, state: dict[str, Any]) -> None:
                        ("residual", plotting.plot_residual)):
         fig, ax = plotting.figure(size=(8.0, 3.6))
         draw(pair, ax)
-        state["figures"][name] = _png(fig)
+        state["figures"][name] = plotting.png_base64(fig)
 
 
 def _audited_batch(configs: list[Configuration], scenario: Scenario,
@@ -208,7 +201,8 @@ def _member(run: Trajectory, audit: StructuralAudit) -> dict[str, Any]:
             "justified": audit.justified, "diverged": run.diverged}
 
 
-def _tau_sweep(settings: ReportSettings, state: dict[str, Any]) -> None:
+def _tau_sweep(settings: ReportSettings, state: dict[str, Any],
+               progress: Progress | None = None) -> None:
     from adaptive_audit import plotting
 
     cfg = settings.configuration
@@ -228,10 +222,11 @@ def _tau_sweep(settings: ReportSettings, state: dict[str, Any]) -> None:
            title="Hidden actuator: what the monitor sees as tau grows")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize="small")
-    state["figures"]["tau_sweep"] = _png(fig)
+    state["figures"]["tau_sweep"] = plotting.png_base64(fig)
 
 
-def _gamma_sweep(settings: ReportSettings, state: dict[str, Any]) -> None:
+def _gamma_sweep(settings: ReportSettings, state: dict[str, Any],
+                 progress: Progress | None = None) -> None:
     from adaptive_audit import plotting
 
     cfg = settings.configuration
@@ -261,7 +256,7 @@ def _gamma_sweep(settings: ReportSettings, state: dict[str, Any]) -> None:
     for ax in axes:
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize="small")
-    state["figures"]["gamma_sweep"] = _png(fig)
+    state["figures"]["gamma_sweep"] = plotting.png_base64(fig)
 
 
 def _bound_check(run: Trajectory, window: float) -> dict[str, Any]:
@@ -289,7 +284,8 @@ def _bound_check(run: Trajectory, window: float) -> dict[str, Any]:
             "decreasing_outside": bool(np.all(rate[outside] <= 1e-6))}
 
 
-def _gain_sweep(settings: ReportSettings, state: dict[str, Any]) -> None:
+def _gain_sweep(settings: ReportSettings, state: dict[str, Any],
+                progress: Progress | None = None) -> None:
     from adaptive_audit import plotting
 
     cfg = settings.configuration
@@ -323,10 +319,11 @@ def _gain_sweep(settings: ReportSettings, state: dict[str, Any]) -> None:
     for ax in axes:
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize="small")
-    state["figures"]["gain_sweep"] = _png(fig)
+    state["figures"]["gain_sweep"] = plotting.png_base64(fig)
 
 
-def _modifications(settings: ReportSettings, state: dict[str, Any]) -> None:
+def _modifications(settings: ReportSettings, state: dict[str, Any],
+                   progress: Progress | None = None) -> None:
     cfg = settings.configuration
     rows = []
     for name, changes in ROBUST_MODIFICATIONS:
@@ -344,7 +341,8 @@ def _modifications(settings: ReportSettings, state: dict[str, Any]) -> None:
     state["data"]["modifications"] = rows
 
 
-def _failure_modes(settings: ReportSettings, state: dict[str, Any]) -> None:
+def _failure_modes(settings: ReportSettings, state: dict[str, Any],
+                   progress: Progress | None = None) -> None:
     from adaptive_audit.failure_table import measure_failure_modes
 
     state["data"]["failure_modes"] = [
@@ -400,7 +398,8 @@ def _versions() -> dict[str, str]:
     return versions
 
 
-def _run_suite(settings: ReportSettings, progress: Progress | None) -> Evidence:
+def _run_suite(settings: ReportSettings, progress: Progress | None, fingerprint: str
+               ) -> Evidence:
     state: dict[str, Any] = {"data": {}, "figures": {}}
     started = time.perf_counter()
     timings = {}
@@ -409,17 +408,14 @@ def _run_suite(settings: ReportSettings, progress: Progress | None) -> Evidence:
             progress(f"[{index}/{len(STEPS)}] {name} ...")
         begun = time.perf_counter()
         try:
-            if step is _ports:
-                step(settings, state, progress)
-            else:
-                step(settings, state)
+            step(settings, state, progress)
         except Exception as error:  # any failure of an experiment stops the build
             raise ExperimentError(name, error) from error
         timings[name] = time.perf_counter() - begun
         if progress is not None:
             progress(f"[{index}/{len(STEPS)}] {name}: done in {timings[name]:.1f} s")
     cfg = settings.configuration
-    meta = {"versions": _versions(), "fingerprint": code_fingerprint(),
+    meta = {"versions": _versions(), "fingerprint": fingerprint,
             "solver": {"method": cfg.method, "rtol": cfg.rtol, "atol": cfg.atol,
                        "dt": cfg.dt, "final_time": cfg.final_time},
             "ran_at": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
@@ -427,9 +423,10 @@ def _run_suite(settings: ReportSettings, progress: Progress | None) -> Evidence:
     return Evidence(settings.as_dict(), state["data"], state["figures"], meta)
 
 
-def cache_key(settings: ReportSettings) -> str:
+def cache_key(settings: ReportSettings, fingerprint: str | None = None) -> str:
     """The cache entry's name: settings and code fingerprint, hashed."""
-    text = json.dumps({"settings": settings.as_dict(), "code": code_fingerprint(),
+    text = json.dumps({"settings": settings.as_dict(),
+                       "code": fingerprint or code_fingerprint(),
                        "format": CACHE_FORMAT}, sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 
@@ -461,7 +458,9 @@ def collect_evidence(settings: ReportSettings | None = None, *,
         If an experiment raises; nothing is cached then.
     """
     chosen = settings or ReportSettings()
-    entry = Path(cache_dir) / f"evidence-{cache_key(chosen)}.json" if cache_dir else None
+    fingerprint = code_fingerprint()
+    entry = (Path(cache_dir) / f"evidence-{cache_key(chosen, fingerprint)}.json"
+             if cache_dir else None)
     if entry is not None and not fresh and entry.is_file():
         try:
             evidence = Evidence.from_json(entry.read_text(encoding="utf-8"))
@@ -471,7 +470,7 @@ def collect_evidence(settings: ReportSettings | None = None, *,
             if progress is not None:
                 progress(f"reusing cached results ({entry.name}); --fresh reruns them")
             return evidence, True
-    evidence = _run_suite(chosen, progress)
+    evidence = _run_suite(chosen, progress, fingerprint)
     if entry is not None:
         from adaptive_audit.export import write_text_atomically
 

@@ -14,7 +14,7 @@ from typing import Any
 from adaptive_audit.simulate import Trajectory
 
 __all__ = ["figure", "plot_tracking", "plot_estimates", "plot_residual",
-           "plot_trajectories", "save_figure"]
+           "plot_trajectories", "png_base64", "save_figure"]
 
 _LABELS = {"matched": "matched model", "hidden": "hidden actuator"}
 
@@ -90,6 +90,16 @@ def plot_trajectories(trajectories: Sequence[Trajectory], axes: Any = None,
     plot_tracking(trajectories, axes[0], labels)
     plot_estimates(trajectories, axes[1], labels)
     return axes
+
+
+def png_base64(fig: Any, *, dpi: int = 110) -> str:
+    """``fig`` as base64 PNG text (for ``data:`` URIs), byte-stable between runs."""
+    import base64
+    import io
+
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=dpi, metadata={"Software": None})
+    return base64.b64encode(buffer.getvalue()).decode("ascii")
 
 
 def save_figure(fig: Any, path: str | Path, *, dpi: int = 130) -> Path:

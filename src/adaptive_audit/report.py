@@ -114,48 +114,39 @@ def render_html(evidence: Evidence, *, templates: str | Path | None = None,
     ReportError
         If the template is missing or broken (the message names file and line).
     """
-    import jinja2
-
     from adaptive_audit.equations import EQUATIONS, equation_data_uri
 
     folder = Path(templates) if templates is not None else templates_directory()
     if not (folder / f"{REPORT_NAME}.html.j2").is_file():
         raise ReportError(f"report template {folder / (REPORT_NAME + '.html.j2')} not found; "
                           "pass --templates DIR with design_audit.html.j2 and style.css.")
-    env = _environment(folder)
-    equations = {name: equation_data_uri(name) for name in EQUATIONS}
-    try:
-        template = env.get_template(f"{REPORT_NAME}.html.j2")
-        return template.render(data=evidence.data, meta=evidence.meta,
-                               settings=evidence.settings, figures=evidence.figures,
-                               equations=equations,
-                               built_at=built_at or _dt.datetime.now(_dt.UTC)
-                               .isoformat(timespec="seconds"))
-    except jinja2.TemplateSyntaxError as error:
-        raise ReportError(f"report template {error.filename or error.name}, line "
-                          f"{error.lineno}: {error.message}") from error
-    except jinja2.TemplateError as error:
-        raise ReportError(f"report template {folder / (REPORT_NAME + '.html.j2')}: "
-                          f"{type(error).__name__}: {error}") from error
+    return render_template(f"{REPORT_NAME}.html.j2", templates=folder, data=evidence.data,
+                           meta=evidence.meta, settings=evidence.settings,
+                           figures=evidence.figures,
+                           equations={name: equation_data_uri(name) for name in EQUATIONS},
+                           built_at=built_at or _dt.datetime.now(_dt.UTC)
+                           .isoformat(timespec="seconds"))
 
 
 def render_template(name: str, *, templates: str | Path | None = None, **context: Any) -> str:
-    """Render template ``name`` of ``report/templates`` (feedback, summary) with ``context``.
+    """Render template ``name`` of ``report/templates`` (report, feedback, summary).
 
     Raises
     ------
     ReportError
-        If the template is missing or broken.
+        If the template is missing or broken; a syntax error names file and line.
     """
     import jinja2
 
     folder = Path(templates) if templates is not None else templates_directory()
-    env = _environment(folder)
     try:
-        return env.get_template(name).render(**context)
+        return _environment(folder).get_template(name).render(**context)
+    except jinja2.TemplateSyntaxError as error:
+        raise ReportError(f"report template {error.filename or error.name}, line "
+                          f"{error.lineno}: {error.message}") from error
     except jinja2.TemplateError as error:
-        raise ReportError(f"template {folder / name}: {type(error).__name__}: {error}"
-                          ) from error
+        raise ReportError(f"report template {folder / name}: {type(error).__name__}: "
+                          f"{error}") from error
 
 
 def render_pdf(html: str) -> bytes:

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -433,7 +433,3 @@ def _compare_function(check: Check, answer: Answer, data: dict[str, Any], values
         return False, f"{right} of {len(inputs)} input(s) agree; " + "; ".join(failures[:3]), \
             right / len(inputs)
     return True, f"{len(inputs)} input(s) agree", 1.0
-
-
-def select(results: Sequence[CheckResult], *, hidden: bool) -> list[CheckResult]:
-    return [r for r in results if r.hidden == hidden]

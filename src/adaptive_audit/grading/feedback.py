@@ -9,9 +9,7 @@ of every problem and check, and says whether the run was sandboxed.
 
 from __future__ import annotations
 
-import base64
 import datetime as _dt
-import io
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -53,9 +51,7 @@ def _histogram(scores: Sequence[float], points: float) -> str:
     from matplotlib.ticker import MaxNLocator
 
     ax.yaxis.set_major_locator(MaxNLocator(integer=True))
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=100, metadata={"Software": None})
-    return base64.b64encode(buffer.getvalue()).decode("ascii")
+    return plotting.png_base64(fig, dpi=100)
 
 
 def write_summary(rows: Sequence[dict[str, Any]], path: Path, *, sandboxed: bool,

@@ -206,12 +206,12 @@ def discover(directory: str | Path) -> list[Submission]:
 
 
 def _key(submission: Submission, variant: dict[int, dict[str, float]], settings: GradeSettings,
-         sandboxed: bool) -> str:
+         sandboxed: bool, checks: str) -> str:
     digest = hashlib.sha256()
     for path in submission.notebooks:
         digest.update(str(path.relative_to(submission.path.parent)).encode())
         digest.update(path.read_bytes())
-    digest.update(json.dumps({"variant": variant, "checks": checks_fingerprint(),
+    digest.update(json.dumps({"variant": variant, "checks": checks,
                               "timeout": settings.timeout, "cell": settings.cell_timeout,
                               "memory": settings.memory_mb, "sandboxed": sandboxed,
                               "format": RESULT_FORMAT, "problem": submission.problem},
@@ -303,13 +303,12 @@ def _judge(answers: dict[str, dict[str, Any]], variant: dict[int, dict[str, floa
     return results
 
 
-def _grade_one(submission: Submission, settings: GradeSettings, sandboxed: bool,
-               hide: Sequence[Path], students: dict[str, Student], scratch_root: Path
-               ) -> dict[str, Any]:
+def _grade_one(submission: Submission, variant: dict[int, dict[str, float]],
+               settings: GradeSettings, sandboxed: bool, hide: Sequence[Path],
+               students: dict[str, Student], scratch_root: Path) -> dict[str, Any]:
     from adaptive_audit.exercises import problems
 
     started = time.perf_counter()
-    variant = variant_parameters(submission.student)
     total = sum(p.points for p in problems())
     record: dict[str, Any] = {
         "format": RESULT_FORMAT, "submission": submission.name, "student": submission.student,
@@ -412,8 +411,10 @@ def grade_submissions(directory: str | Path, out: str | Path,
     hide = [source, target]
     records: dict[str, dict[str, Any]] = {}
     todo = []
+    checks = checks_fingerprint()
     for submission in submissions:
-        key = _key(submission, variant_parameters(submission.student), chosen, sandboxed)
+        variant = variant_parameters(submission.student)
+        key = _key(submission, variant, chosen, sandboxed, checks)
         stored = target / "results" / f"{submission.name}.json"
         if stored.is_file():
             try:
@@ -424,7 +425,7 @@ def grade_submissions(directory: str | Path, out: str | Path,
                                                f"{submission.name}.html").is_file():
                 records[submission.name] = previous
                 continue
-        todo.append((submission, key))
+        todo.append((submission, variant, key))
     skipped = len(records)
     lock = threading.Lock()
     paths = {"gradebook": target / "gradebook.csv", "summary": target / "summary.html",
@@ -458,8 +459,8 @@ def grade_submissions(directory: str | Path, out: str | Path,
     # kernel sees another's files; its own is bound back in.
     with tempfile.TemporaryDirectory(prefix="adaptive-audit-grade-") as scratch_root, \
             ThreadPoolExecutor(max_workers=chosen.jobs) as pool:
-        futures = {pool.submit(_grade_one, s, chosen, sandboxed, hide, students,
-                               Path(scratch_root)): (s, key) for s, key in todo}
+        futures = {pool.submit(_grade_one, s, variant, chosen, sandboxed, hide, students,
+                               Path(scratch_root)): (s, key) for s, variant, key in todo}
         for future in as_completed(futures):
             submission, key = futures[future]
             record = future.result()

@@ -95,7 +95,3 @@ def limit_memory(megabytes: int) -> None:
     """``preexec_fn``: cap the address space of the process and its children."""
     limit = megabytes * 1024 * 1024
     resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
-
-
-def python() -> str:
-    return sys.executable
