@@ -37,23 +37,42 @@ from adaptive_audit.exercises.spec import (
 
 __all__ = ["KINDS", "NOT_ATTEMPTED", "Answer", "Check", "CheckResult", "Problem",
            "ProblemReport", "answer", "check", "describe", "grade", "manifest", "parameters",
-           "problem", "problems", "extract_answers", "grade_answers"]
+           "problem", "problems", "answer_key_available", "extract_answers", "grade_answers"]
 
 
 @functools.cache
 def problems(*, hidden: bool = True) -> tuple[Problem, ...]:
-    """Every problem; with ``hidden``, the hidden checks are appended to each."""
+    """Every problem, its declared checks joined to the answer key.
+
+    With ``hidden``, the hidden checks are appended to each.  Where the answer key
+    is absent (the package the grader's sandbox shows a submission's kernel), the
+    checks come without expected values, and :func:`check` says it cannot judge.
+    """
     import dataclasses
 
     from adaptive_audit.exercises.catalog import public_problems
 
-    public = public_problems()
+    declared = public_problems()
+    try:
+        from adaptive_audit.exercises.key import PUBLIC_KEY
+    except ImportError:
+        return declared
+    public = tuple(dataclasses.replace(p, checks=tuple(
+        dataclasses.replace(c, **PUBLIC_KEY[p.number][c.id]) for c in p.checks))
+        for p in declared)
     if not hidden:
         return public
     from adaptive_audit.exercises.hidden import HIDDEN_CHECKS
 
     return tuple(dataclasses.replace(p, checks=p.checks + HIDDEN_CHECKS.get(p.number, ()))
                  for p in public)
+
+
+def answer_key_available() -> bool:
+    """Whether this install carries the answer key (not so in the grader's sandbox)."""
+    import importlib.util
+
+    return importlib.util.find_spec("adaptive_audit.exercises.key") is not None
 
 
 def problem(number: int, *, hidden: bool = True) -> Problem:
@@ -141,6 +160,7 @@ class ProblemReport:
 
     problem: Problem
     results: tuple[CheckResult, ...]
+    note: str = ""
 
     @property
     def score(self) -> float:
@@ -151,8 +171,10 @@ class ProblemReport:
         return sum(r.points for r in self.results)
 
     def __repr__(self) -> str:
-        marks = {"passed": "PASS", "failed": "FAIL", "not attempted": "TODO",
-                 "missing": "MISSING", "error": "ERROR"}
+        marks = {"passed": "PASS", "partial": "PART", "failed": "FAIL",
+                 "not attempted": "TODO", "missing": "MISSING", "error": "ERROR"}
+        if self.note:
+            return f"Problem {self.problem.number} ({self.problem.title}): {self.note}"
         lines = [f"Problem {self.problem.number} ({self.problem.title}), public checks: "
                  f"{self.score:g} / {self.points:g} points"]
         for r in self.results:
@@ -169,6 +191,9 @@ def check(number: int, namespace: Mapping[str, Any]) -> ProblemReport:
     Hidden checks are not run here; the report says how many points they hold.
     """
     full = _as_seen_by_students(number)
+    if not answer_key_available():
+        return ProblemReport(full, (), "not checked here (this install has no answer key, "
+                             "as in the grader's sandbox); the grader judges your answers")
     public = problem(number, hidden=False)
     params = namespace.get("EXERCISE_PARAMETERS") or {}
     values = parameters(number, params)

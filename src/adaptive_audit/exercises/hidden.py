@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from adaptive_audit.exercises import catalog
+from adaptive_audit.exercises import key
 from adaptive_audit.exercises.spec import Check, Params
 
 __all__ = ["HIDDEN_CHECKS"]
@@ -20,10 +20,10 @@ __all__ = ["HIDDEN_CHECKS"]
 def _p1_identity(datas: dict[str, Any], values: Params) -> tuple[bool, str]:
     import sympy
 
-    u, law1, law2 = (catalog.parse_expression(datas[name])
+    u, law1, law2 = (key.parse_expression(datas[name])
                      for name in ("u", "theta1_hat_dot", "theta2_hat_dot"))
     x, r, k = sympy.symbols("x r k")
-    rate = catalog.lyapunov_rate(u, law1, law2)
+    rate = key.lyapunov_rate(u, law1, law2)
     return sympy.simplify(rate + k * (x - r) ** 2) == 0, "V' = -k e^2"
 
 
@@ -32,13 +32,13 @@ def _p6_governor(datas: dict[str, Any], values: Params) -> tuple[bool, str]:
     if datas["governor_radius"].get("type") != "number" or isinstance(radius, str) or \
             not 0 < radius <= 2.0:
         return False, "R must be a number in (0, 2]"
-    run = catalog._rbf_run(values["reference_amplitude"], float(radius))
+    run = key.rbf_run(values["reference_amplitude"], float(radius))
     return (not run.diverged) and bool(run.inside.all()), "x stays in |x| <= 2"
 
 
 def _p9_verdict(scenario: str) -> Any:
     def expected(values: Params) -> bool:
-        return catalog.p9_audit(values["theta1"], values["theta2"], values["tau"],
+        return key.p9_audit(values["theta1"], values["theta2"], values["tau"],
                                 scenario).justified
     return expected
 
@@ -50,26 +50,26 @@ HIDDEN_CHECKS: dict[int, tuple[Check, ...]] = {
               hint="substitute your laws into V' and collect the theta_tilde terms"),),
     2: (Check("radius_hidden", "radius", 2, "radius() on other values", hidden=True,
               inputs=lambda v: [(0.3, 5.0, 2.0), (0.1, 2.0, 3.9), (1.0, 10.0, 10.0)],
-              expected=lambda v: [catalog._p2_radius({"delta_bar": d, "k": k, "epsilon": e})
+              expected=lambda v: [key.p2_radius({"delta_bar": d, "k": k, "epsilon": e})
                                   for d, k, e in ((0.3, 5.0, 2.0), (0.1, 2.0, 3.9),
                                                   (1.0, 10.0, 10.0))],
               hint="use the function's arguments, not the problem's numbers"),),
     3: (Check("escape", "naive_escape_time", 2, "the escape time", hidden=True,
-              expected=catalog._p3_escape, rel=0.0, abs=0.02,
+              expected=key.p3_escape, rel=0.0, abs=0.02,
               hint="simulate_strict_feedback('naive', ...) with the problem's theta and x1(0)"),),
     4: (Check("xi", "xi_value", 2, "the mean-value point", hidden=True,
-              expected=catalog._p4_xi, rel=1e-8, abs=1e-10,
+              expected=key.p4_xi, rel=1e-8, abs=1e-10,
               hint="solve exp(theta x) - exp(theta_hat x) = x exp(xi x)(theta - theta_hat)"),),
     5: (Check("sup_hidden", "mismatch_sup", 2, "mismatch_sup at other tau", hidden=True,
               inputs=lambda v: [(0.03,), (0.08,), (0.25,)],
-              expected=lambda v: [catalog.mismatch_sup(t) for t in (0.03, 0.08, 0.25)],
+              expected=lambda v: [key.mismatch_sup(t) for t in (0.03, 0.08, 0.25)],
               rel=1e-4, abs=1e-7, hint="use the argument tau and the last 5 s only"),),
     6: (Check("governor", "governor_radius", 2, "the governed loop stays in |x| <= 2",
               hidden=True, accept=_p6_governor,
               hint="the reference must stay inside the set the network was trained on"),),
     7: (Check("lambda_min", "lambda_min", 1, "the smallest eigenvalue", hidden=True,
               expected=lambda v: float(np.linalg.eigvalsh(
-                  catalog.excitation_matrix(v["amplitude"]))[0]), rel=1e-6, abs=1e-12,
+                  key.excitation_matrix(v["amplitude"]))[0]), rel=1e-6, abs=1e-12,
               hint="numpy.linalg.eigvalsh of your matrix"),),
     8: (Check("difference", "difference", 1, "difference() at other x", hidden=True,
               inputs=lambda v: [(0.0,), (0.2,), (1.3,), (-2.0,)],
