@@ -69,7 +69,11 @@ def extract_from_request(namespace: Mapping[str, Any], request: Mapping[str, Any
             extracted[name] = {"status": "not attempted"}
             continue
         if kind != "function":
-            extracted[name] = {"status": "ok", **_plain(value)}
+            try:
+                extracted[name] = {"status": "ok", **_plain(value)}
+            except Exception as error:  # a value no kind can hold (nested too deep, ...)
+                extracted[name] = {"status": "ok", "type": "unsupported",
+                                   "value": type(error).__name__}
             continue
         if not callable(value):
             extracted[name] = {"status": "ok", "type": "not callable",
@@ -81,6 +85,8 @@ def extract_from_request(namespace: Mapping[str, Any], request: Mapping[str, Any
             for arguments in inputs:
                 try:
                     results.append({"status": "ok", **_plain(value(*arguments))})
+                except RecursionError:
+                    results.append({"status": "error", "value": "RecursionError"})
                 except NotImplementedError:
                     results = "not attempted"
                     break

@@ -287,6 +287,21 @@ def _describe(value: Any) -> str:
     return str(value)
 
 
+#: Largest expression the comparison expands: operations, and powers' exponents.
+MAX_EXPRESSION_OPS = 400
+MAX_EXPONENT = 12
+
+
+def _too_large(expression: Any) -> bool:
+    """Whether expanding ``expression`` could take the judge minutes (``(x+r+1)**150``)."""
+    import sympy
+
+    if sympy.count_ops(expression) > MAX_EXPRESSION_OPS:
+        return True
+    return any(p.exp.is_Number and abs(p.exp) > MAX_EXPONENT
+               for p in expression.atoms(sympy.Pow))
+
+
 def _compare(check: Check, answer: Answer, data: dict[str, Any], want: Any
              ) -> tuple[bool, str]:
     import numpy as np
@@ -339,6 +354,10 @@ def _compare(check: Check, answer: Answer, data: dict[str, Any], want: Any
             return False, f"expected a sympy expression, got {kind}"
         if expression is None:
             return False, "expected a finite expression"
+        if not isinstance(expression, sympy.Expr):
+            return False, f"expected a sympy expression, got {type(expression).__name__}"
+        if _too_large(expression):
+            return False, "the expression is too large to judge; simplify it first"
         allowed = set(answer.symbols)
         extra = sorted(s.name for s in expression.free_symbols if s.name not in allowed)
         if extra:
@@ -389,6 +408,10 @@ def grade_answers(problem: Problem, extracted: Mapping[str, Any], params: Params
                                        check.expected(values) if check.expected else None)
         except NotImplementedError:
             results.append(result("not attempted", f"`{check.answer}` is not attempted"))
+            continue
+        except Exception as error:  # an answer of a shape the comparison cannot take
+            results.append(result("failed", f"`{check.answer}` could not be judged "
+                                  f"({type(error).__name__}); check its kind and form"))
             continue
         if ok is None:
             results.append(result("not attempted", message))

@@ -28,10 +28,11 @@ def write_feedback(record: dict[str, Any], folder: Path, *, pdf: bool = True) ->
         by_problem.setdefault(str(check["problem"]), []).append(check)
     html = render_template("feedback.html.j2", record=record, by_problem=by_problem,
                            built_at=_dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"))
-    files = {folder / f"{record['submission']}.html": html.encode("utf-8")}
+    name = record.get("file") or record["submission"]
+    files = {folder / f"{name}.html": html.encode("utf-8")}
     if pdf:
         try:
-            files[folder / f"{record['submission']}.pdf"] = render_pdf(html)
+            files[folder / f"{name}.pdf"] = render_pdf(html)
         except ReportError as error:
             record["message"] = "; ".join(filter(None, [record["message"],
                                                         f"no PDF feedback: {error}"]))

@@ -1,97 +1,226 @@
-"""The sandbox around a submission's kernel: bubblewrap (Debian's ``bubblewrap``).
+"""The sandbox around a submission's kernel: bubblewrap (Debian's ``bubblewrap``), twice.
 
-Inside: the whole file system read-only, a private ``/tmp``, the scratch copy the
-only writable place, no network (a new network namespace with loopback only, which
-the kernel's ZeroMQ sockets use), new PID/IPC/UTS namespaces, and the instructor's
-material hidden: the solution notebooks and their sources, the hidden checks, the
-repository's history, the grader's output and the other submissions.  A memory
-limit (``RLIMIT_AS``) applies to every process inside.  Where bubblewrap cannot run,
-:func:`sandbox_available` says why and the grader runs without it (and says so).
+Two layers, so that the process that judges never shares the kernel's sandbox:
+
+* The **worker** (:mod:`~adaptive_audit.grading.worker`, the grader's own code) runs in
+  a new network namespace that has only a loopback interface (:func:`worker_command`).
+  It sees the host's files as the grader does, and keeps its request and result in a
+  job folder the kernel cannot see.
+* The **kernel** (the student's code) runs inside a second bubblewrap within that
+  namespace (:func:`kernel_command`), sharing only its loopback, over which the
+  worker's Jupyter client talks to it.  Its file system is a *whitelist*: the system's
+  ``/usr``, the Python installation and environment read-only, the student-facing
+  copy of this package (:func:`stage_student_package`: no answer key, no hidden
+  checks, no grader) in place of the installed one, the job's connection file
+  read-only, and a size-capped tmpfs as its home, working folder and ``/tmp``.
+  Nothing else of the host exists in it: not the checkout, the instructor's material,
+  the submissions or the output, whether anyone remembered to hide them or not.
+  It has its own PID, IPC, UTS and cgroup namespaces (it cannot see or signal the
+  worker), no capabilities, ``no_new_privs``, a cleared environment, and a user that
+  is not root: when the grader runs as root, the kernel runs as a dedicated
+  unprivileged uid per job slot (:data:`KERNEL_UID_BASE` + slot) through ``setpriv``;
+  otherwise as the grader's own uid in a new user namespace.
+
+Resource limits are in :mod:`~adaptive_audit.grading.confine`.  Where bubblewrap cannot
+run, :func:`sandbox_available` says why and the grader runs without it (and says so).
 """
 
 from __future__ import annotations
 
 import functools
 import os
-import resource
 import shutil
 import subprocess
 import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-__all__ = ["sandbox_available", "sandboxed_command", "hidden_paths", "limit_memory"]
+__all__ = ["sandbox_available", "worker_command", "kernel_command", "stage_student_package",
+           "package_directory", "KERNEL_UID_BASE", "STAGE_EXCLUDES", "KERNEL_HOME"]
+
+#: First uid of the unprivileged kernels when the grader runs as root (one per job slot).
+KERNEL_UID_BASE = 61000
+
+#: What the student-facing package leaves out, relative to the package folder: the
+#: answer key, the hidden checks and the grader itself.
+STAGE_EXCLUDES = ("exercises/key.py", "exercises/hidden.py", "grading")
+
+#: The kernel's home, working folder and temporary folder (a tmpfs).
+KERNEL_HOME = "/tmp"
+
+#: Environment variables passed through to the kernel, where set: the OpenBLAS
+#: settings some processors here need (see the machine notes), and the locale.
+_PASSED_THROUGH = ("OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE", "LANG", "LC_ALL")
+
+#: The host's system folders the kernel may read.
+_SYSTEM = ("/usr", "/etc/alternatives", "/etc/ld.so.cache", "/etc/ld.so.conf",
+           "/etc/ld.so.conf.d", "/etc/localtime", "/etc/ssl/certs")
 
 
-def _package() -> Path:
-    return Path(__file__).resolve().parents[1]
+def package_directory() -> Path:
+    """The folder of the installed ``adaptive_audit`` package."""
+    import adaptive_audit
+
+    return Path(adaptive_audit.__file__).resolve().parent
 
 
-def hidden_paths(extra: Sequence[Path] = ()) -> list[Path]:
-    """What a student's kernel must not see (those that exist)."""
-    root = _package().parents[1]
-    exercises = _package() / "exercises"
-    candidates = [root / "solutions", root / "notebooks" / "solutions", root / ".git",
-                  exercises / "hidden.py", exercises / "__pycache__", root / "tests",
-                  *extra]
-    return [p.resolve() for p in candidates if p.exists()]
+def _bwrap() -> str | None:
+    return shutil.which("bwrap")
+
+
+def _is_root() -> bool:
+    return os.geteuid() == 0
 
 
 @functools.cache
 def sandbox_available() -> tuple[bool, str]:
-    """``(True, "bubblewrap <version>")`` or ``(False, why not)``."""
+    """``(True, "bubblewrap <version>")`` or ``(False, why not)``.
+
+    The probe runs the real two layers (worker namespace, then a kernel sandbox
+    with its user switch) around ``true``.
+    """
     if os.environ.get("ADAPTIVE_AUDIT_NO_SANDBOX"):
         return False, "disabled by ADAPTIVE_AUDIT_NO_SANDBOX"
-    program = shutil.which("bwrap")
+    program = _bwrap()
     if program is None:
         return False, "bubblewrap (bwrap) is not installed"
-    probe = subprocess.run([program, "--ro-bind", "/", "/", "--dev", "/dev", "--proc", "/proc",
-                            "--unshare-all", "--die-with-parent", "true"],
-                           capture_output=True, text=True, timeout=30)
-    if probe.returncode != 0:
-        return False, f"bubblewrap cannot run here: {probe.stderr.strip()[:200]}"
+    if _is_root() and shutil.which("setpriv") is None:
+        return False, "setpriv (util-linux) is not installed; it drops root in the sandbox"
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as folder:
+        probe = worker_command(kernel_command(["/usr/bin/true"], stage=None,
+                                              runtime=Path(folder), slot=0, tmpfs_mb=16))
+        try:
+            result = subprocess.run(probe, capture_output=True, text=True, timeout=30)
+        except (OSError, subprocess.TimeoutExpired) as error:
+            return False, f"bubblewrap cannot run here: {error}"
+    if result.returncode != 0:
+        return False, f"bubblewrap cannot run here: {result.stderr.strip()[:200]}"
     version = subprocess.run([program, "--version"], capture_output=True, text=True,
                              timeout=30).stdout.strip()
     return True, version or "bubblewrap"
 
 
-def _needed_under(folder: Path) -> list[Path]:
-    """What the kernel needs that lies below ``folder``: Python, the venv, the checkout."""
-    needed = {Path(sys.prefix).resolve(), Path(sys.base_prefix).resolve(),
-              _package().parents[1].resolve()}
-    return sorted(p for p in needed if p.is_relative_to(folder))
+def worker_command(argv: Sequence[str]) -> list[str]:
+    """``argv`` in a new network namespace with loopback only (the worker's layer)."""
+    command = [_bwrap() or "bwrap", "--dev-bind", "/", "/", "--unshare-net",
+               "--die-with-parent"]
+    if not _is_root():
+        uid, gid = os.getuid(), os.getgid()
+        command += ["--unshare-user", "--uid", str(uid), "--gid", str(gid)]
+    return [*command, "--", *argv]
 
 
-def sandboxed_command(argv: Sequence[str], scratch: Path, hide: Sequence[Path] = ()
-                      ) -> list[str]:
-    """``argv`` wrapped in bubblewrap, with ``scratch`` the only writable directory.
+def _ancestors(paths: Sequence[Path]) -> list[Path]:
+    """Every folder above ``paths`` (below ``/``), parents first, once each."""
+    seen: dict[Path, None] = {}
+    for path in paths:
+        for parent in reversed(path.parents):
+            if parent != Path("/"):
+                seen.setdefault(parent, None)
+    return [p for p in seen if p not in paths]
 
-    ``/tmp`` is a private tmpfs; whatever the kernel needs below it (a checkout or a
-    virtual environment there) is bound back read-only.  The hidden directories are
-    empty read-only tmpfs mounts; hidden files read as empty.
+
+def _python_roots() -> list[Path]:
+    """The Python installation and environment the kernel runs from, and nothing more.
+
+    ``sys.prefix`` (a virtual environment), ``sys.base_prefix`` (the interpreter's
+    installation) and every ``site-packages`` folder on ``sys.path`` outside both.
+    The package's own source folder is not among them: the staged copy replaces it.
     """
-    temporary = Path("/tmp").resolve()
-    command = ["bwrap", "--ro-bind", "/", "/", "--dev", "/dev", "--proc", "/proc",
-               "--tmpfs", str(temporary)]
-    for path in _needed_under(temporary):
-        command += ["--ro-bind", str(path), str(path)]
-    hidden_dirs = []
-    for path in hidden_paths(hide):
-        if path.is_dir():
-            command += ["--tmpfs", str(path)]
-            hidden_dirs.append(path)
-        else:
-            command += ["--ro-bind", "/dev/null", str(path)]
-    command += ["--bind", str(scratch), str(scratch)]
-    for path in hidden_dirs:
-        command += ["--remount-ro", str(path)]
-    command += ["--chdir", str(scratch), "--unshare-all", "--die-with-parent",
-                "--new-session", "--setenv", "HOME", str(scratch),
-                "--setenv", "TMPDIR", str(scratch / "tmp")]
+    roots = {Path(p).resolve() for p in (sys.prefix, sys.base_prefix, sys.exec_prefix,
+                                         sys.base_exec_prefix)}
+    for entry in sys.path:
+        path = Path(entry).resolve() if entry else None
+        if path is not None and path.is_dir() and \
+                path.name in ("site-packages", "dist-packages") and \
+                not any(path.is_relative_to(r) for r in roots):
+            roots.add(path)
+    # a root inside another root is covered by it; /usr is bound as a system folder
+    kept = sorted(r for r in roots if not any(r != o and r.is_relative_to(o) for o in roots))
+    return [r for r in kept if not r.is_relative_to("/usr")]
+
+
+def kernel_command(argv: Sequence[str], *, stage: Path | None, runtime: Path, slot: int,
+                   tmpfs_mb: int) -> list[str]:
+    """``argv`` (the kernel) in the whitelist sandbox described in the module docstring.
+
+    Parameters
+    ----------
+    argv : sequence of str
+        The kernel's command line.
+    stage : Path or None
+        The student-facing package (from :func:`stage_student_package`), bound over
+        the installed package's folder; ``None`` binds no package (the probe).
+    runtime : Path
+        The folder of the job's connection file, bound read-only.
+    slot : int
+        The job slot: the kernel's uid is ``KERNEL_UID_BASE + slot`` under root.
+    tmpfs_mb : int
+        Size of the kernel's writable tmpfs [MiB].
+    """
+    binds: list[tuple[str, Path, Path]] = []
+    for name in _SYSTEM:
+        path = Path(name)
+        if path.exists():
+            binds.append(("--ro-bind", path.resolve(), path))
+    for root in _python_roots():
+        binds.append(("--ro-bind", root, root))
+    binds.append(("--ro-bind", runtime.resolve(), runtime.resolve()))
+    if stage is not None:
+        binds.append(("--ro-bind", stage.resolve(), package_directory()))
+    # an empty root, and the writable tmpfs first: what is bound below it stays visible
+    command = [_bwrap() or "bwrap", "--tmpfs", "/", "--size", str(tmpfs_mb * 1024 * 1024),
+               "--perms", "1777", "--tmpfs", KERNEL_HOME]
+    # the merged-/usr links of Debian (/bin -> usr/bin, ...), where the host has them
+    for name in ("bin", "sbin", "lib", "lib64", "lib32"):
+        link = Path("/") / name
+        if link.is_symlink():
+            command += ["--symlink", os.readlink(link), str(link)]
+        elif link.is_dir():
+            binds.append(("--ro-bind", link, link))
+    # bubblewrap makes missing parents mode 0700 as root: make them readable first
+    for folder in _ancestors([target for _, _, target in binds]):
+        if folder != Path(KERNEL_HOME):
+            command += ["--perms", "0755", "--dir", str(folder)]
+    for option, source, target in binds:
+        command += [option, str(source), str(target)]
+    command += ["--dev", "/dev", "--proc", "/proc", "--unshare-pid", "--unshare-ipc", "--unshare-uts", "--unshare-cgroup-try",
+                "--die-with-parent", "--new-session", "--clearenv", "--chdir", KERNEL_HOME]
+    environment = {"PATH": "/usr/bin:/bin", "HOME": KERNEL_HOME, "TMPDIR": KERNEL_HOME,
+                   "MPLBACKEND": "Agg", "MPLCONFIGDIR": f"{KERNEL_HOME}/.matplotlib",
+                   "IPYTHONDIR": f"{KERNEL_HOME}/.ipython", "OPENBLAS_NUM_THREADS": "1",
+                   "OMP_NUM_THREADS": "1", "PYTHONDONTWRITEBYTECODE": "1",
+                   "PYDEVD_DISABLE_FILE_VALIDATION": "1",
+                   **{k: os.environ[k] for k in _PASSED_THROUGH if k in os.environ}}
+    for name, value in environment.items():
+        command += ["--setenv", name, value]
+    if _is_root():
+        uid = str(KERNEL_UID_BASE + slot)
+        command += ["--", "setpriv", f"--reuid={uid}", f"--regid={uid}", "--clear-groups",
+                    "--inh-caps=-all", "--bounding-set=-all", "--no-new-privs", "--"]
+    else:
+        command += ["--unshare-user", "--cap-drop", "ALL", "--"]
     return command + list(argv)
 
 
-def limit_memory(megabytes: int) -> None:
-    """``preexec_fn``: cap the address space of the process and its children."""
-    limit = megabytes * 1024 * 1024
-    resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+def stage_student_package(destination: Path) -> Path:
+    """Copy the installed package without :data:`STAGE_EXCLUDES` into ``destination``.
+
+    Returns the staged package folder, world-readable (the kernel's uid is not the
+    grader's).  Compiled files are left out too.
+    """
+    source = package_directory()
+    target = destination / "adaptive_audit"
+    excluded = {source / name for name in STAGE_EXCLUDES}
+
+    def ignore(folder: str, names: list[str]) -> list[str]:
+        return [n for n in names if n == "__pycache__" or n.endswith(".pyc")
+                or Path(folder, n) in excluded]
+
+    shutil.copytree(source, target, ignore=ignore, symlinks=False)
+    for path in [target, *target.rglob("*")]:
+        path.chmod(0o755 if path.is_dir() else 0o644)
+    destination.chmod(0o755)
+    return target

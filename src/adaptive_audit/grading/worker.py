@@ -1,112 +1,247 @@
-"""Execute one submitted notebook and extract its answers (runs inside the sandbox).
+"""Execute one submitted notebook in a sandboxed kernel and read its answers back.
 
-``python -m adaptive_audit.grading.worker REQUEST.json`` reads the request (notebook
-path, per-cell time limit, the variant's parameters, the answers to read and the
-inputs to call functions on), executes the notebook in a fresh kernel (nbclient)
-with errors allowed so that every answer cell gets its chance, and writes
-``result.json`` beside the request.
+``python -m adaptive_audit.grading.worker JOB`` is the grader's own code: it runs in a
+network namespace of its own (loopback only), *outside* the kernel's sandbox, and reads
+``JOB/request.json`` (the notebook, the variant's answers to read with the inputs to
+call functions on, the limits).  The Jupyter client (nbclient) starts the kernel inside
+the sandbox of :mod:`~adaptive_audit.grading.sandbox` under the limits of
+:mod:`~adaptive_audit.grading.confine`, runs every cell with errors allowed, then one
+more cell: a fresh copy of :mod:`adaptive_audit.exercises.extraction`'s source, whose
+answers come back as a display message of the last cell, over the client's own
+connection.  The worker writes ``JOB/result.json``; the job folder is not in the
+kernel's file system, so nothing the kernel does can write, read or replace it.
 
-The extraction cell runs a fresh copy of :mod:`adaptive_audit.exercises.extraction`'s
-source, not the imported module, so a submission that patches the extraction in
-its kernel changes nothing; its output goes to a file named by a nonce the
-submission cannot know.  No score is computed here: the grader judges the
-extracted data in its own process.
+Errors are read from the kernel's ``execute_reply`` status, not from the tracebacks it
+chooses to display; outputs are capped as they arrive (:data:`MAX_KEPT_OUTPUT`), and
+the client drops any single message larger than :data:`MAX_MESSAGE_BYTES`.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
+import os
 import sys
+import threading
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import nbformat
 
-#: Largest text kept per output, and images kept for the feedback.
+#: Largest text kept per output, all output kept per notebook, images kept.
 MAX_OUTPUT_CHARS = 20_000
+MAX_KEPT_OUTPUT = 4_000_000
 MAX_FIGURES = 12
 MAX_FIGURE_BYTES = 2_000_000
+#: A kernel message larger than this is dropped by the client's sockets [bytes].
+MAX_MESSAGE_BYTES = 16_000_000
+#: Largest answers payload read back [characters].
+MAX_ANSWERS_CHARS = 2_000_000
+#: The display type the extraction cell answers with.
+ANSWERS_MIME = "text/x-adaptive-audit-answers"
 
 _EXTRACTION = """
 def __adaptive_audit_extract():
     import json as _json
-    _fresh = {{"__name__": "adaptive_audit_grader_spec"}}
+    from IPython.display import publish_display_data as _publish
+    _fresh = {{"__name__": "adaptive_audit_grader_extraction"}}
     exec(compile({source!r}, "<grader>", "exec"), _fresh)
     _request = _json.loads({request!r})
     _data = {{str(n): _fresh["extract_from_request"](globals(), r)
               for n, r in _request.items()}}
-    with open({path!r}, "w", encoding="utf-8") as _stream:
-        _stream.write(_json.dumps({{"nonce": {nonce!r}, "answers": _data}}))
+    _publish({{{mime!r}: _json.dumps(_data)}})
 __adaptive_audit_extract()
-del __adaptive_audit_extract
 """
 
 
-def _trim(notebook: nbformat.NotebookNode) -> tuple[list[str], list[dict[str, str]], bool]:
-    """Cell errors, figures (base64 PNG) and whether outputs were truncated."""
-    errors, figures, truncated = [], [], False
+def _kernel_manager_class() -> type:
+    import zmq
+    from jupyter_client.manager import AsyncKernelManager
+
+    class SandboxedKernelManager(AsyncKernelManager):
+        """Starts the kernel through ``wrapper`` and hands it its connection file."""
+
+        wrapper: ClassVar[list[str]] = []
+        kernel_uid: int | None = None
+
+        def format_kernel_cmd(self, extra_arguments: list[str] | None = None) -> list[str]:
+            command = super().format_kernel_cmd(extra_arguments)
+            # the connection file is written 0600 for the grader; the kernel's uid reads it
+            if self.kernel_uid is not None and self.connection_file:
+                os.chown(self.connection_file, self.kernel_uid, -1)
+            return [*self.wrapper, *command]
+
+        def client(self, **kwargs: Any) -> Any:
+            kc = super().client(**kwargs)
+            kc.context.setsockopt(zmq.MAXMSGSIZE, MAX_MESSAGE_BYTES)
+            return kc
+
+    return SandboxedKernelManager
+
+
+def _client_class() -> type:
+    from nbclient import NotebookClient
+
+    class CappedClient(NotebookClient):
+        """A notebook client that keeps at most :data:`MAX_KEPT_OUTPUT` of output."""
+
+        kept = 0
+        truncated = False
+
+        def output(self, outs: Any, msg: dict[str, Any], display_id: Any,
+                   cell_index: int) -> Any:
+            content = msg.get("content", {})
+            size = len(str(content.get("text", ""))) + sum(
+                len(str(v)) for v in (content.get("data") or {}).values())
+            if self.kept + size > MAX_KEPT_OUTPUT and cell_index != len(self.nb.cells) - 1:
+                self.truncated = True
+                return None
+            self.kept += size
+            return super().output(outs, msg, display_id, cell_index)
+
+    return CappedClient
+
+
+def _trim(notebook: nbformat.NotebookNode) -> tuple[list[dict[str, str]], bool]:
+    """Figures (base64 PNG) of the student's cells, and whether text was truncated."""
+    figures, truncated = [], False
     for index, cell in enumerate(notebook.cells):
         if cell.cell_type != "code":
             continue
         for output in cell.get("outputs", []):
-            if output.get("output_type") == "error":
-                errors.append(f"cell {index}: {output.get('ename')}: "
-                              f"{str(output.get('evalue'))[:300]}")
             text = output.get("text")
             if isinstance(text, str) and len(text) > MAX_OUTPUT_CHARS:
                 output["text"] = text[:MAX_OUTPUT_CHARS] + "\n[... output truncated]"
                 truncated = True
             png = output.get("data", {}).get("image/png")
-            if png and len(figures) < MAX_FIGURES and len(png) < MAX_FIGURE_BYTES:
+            if isinstance(png, str) and len(figures) < MAX_FIGURES and \
+                    len(png) < MAX_FIGURE_BYTES:
                 figures.append({"cell": index, "png": png.replace("\n", "")})
-    return errors, figures, truncated
+    return figures, truncated
 
 
-def run(request_path: Path) -> dict[str, Any]:
-    from nbclient import NotebookClient
+class _Watchdog(threading.Thread):
+    """Stops the kernel when its process tree holds more memory than allowed.
+
+    Only where no cgroup does it (see :mod:`~adaptive_audit.grading.confine`).
+    """
+
+    def __init__(self, manager: Any, limit_bytes: int) -> None:
+        super().__init__(daemon=True)
+        self.manager, self.limit, self.fired = manager, limit_bytes, False
+        self.peak = 0
+        self.stopped = threading.Event()
+
+    def run(self) -> None:
+        from adaptive_audit.grading.confine import WATCH_INTERVAL, kill_tree, tree_memory
+
+        while not self.stopped.wait(WATCH_INTERVAL):
+            provisioner = getattr(self.manager, "provisioner", None)
+            pid = getattr(provisioner, "pid", None)
+            if not pid:
+                continue
+            used = tree_memory(pid)
+            self.peak = max(self.peak, used)
+            if used > self.limit:
+                self.fired = True
+                kill_tree(pid)
+                return
+
+
+def run(job: Path) -> dict[str, Any]:
+    """Execute the request in ``job`` and return the result record."""
     from nbclient.exceptions import CellTimeoutError, DeadKernelError
 
-    request = json.loads(request_path.read_text(encoding="utf-8"))
-    notebook = nbformat.read(request["notebook"], as_version=4)
-    spec_source = Path(request["extraction"]).read_text(encoding="utf-8")
-    answers_file = request_path.parent / f"answers-{request['nonce']}.json"
+    from adaptive_audit.grading.confine import Cgroup, Limits, settings_json
+
+    request = json.loads((job / "request.json").read_text(encoding="utf-8"))
+    notebook = nbformat.read(job / "submission.ipynb", as_version=4)
     notebook.cells.append(nbformat.v4.new_code_cell(_EXTRACTION.format(
-        source=spec_source, request=json.dumps(request["problems"]), path=str(answers_file),
-        nonce=request["nonce"])))
-    client = NotebookClient(notebook, timeout=request["cell_timeout"], allow_errors=True,
-                            kernel_name="python3", record_timing=False,
-                            resources={"metadata": {"path": str(request_path.parent)}})
+        source=request["extraction"], request=json.dumps(request["problems"]),
+        mime=ANSWERS_MIME)))
+    limits = Limits(**request["limits"])
+    cgroup = Cgroup(**request["cgroup"]) if request.get("cgroup") else None
+    manager_class = _kernel_manager_class()
+    manager = manager_class(kernel_name="python3")
+    # in the folder the sandbox binds read-only for the kernel, and nothing else there
+    manager.connection_file = str(Path(request["runtime"]) / "kernel.json")
+    if request["sandboxed"]:
+        (job / "confine.json").write_text(settings_json(limits, cgroup), encoding="utf-8")
+        manager.wrapper = [sys.executable, "-m", "adaptive_audit.grading.confine",
+                           str(job / "confine.json"), "--", *request["kernel_wrapper"]]
+        manager.kernel_uid = request.get("kernel_uid")
+    else:
+        manager.wrapper = [sys.executable, "-m", "adaptive_audit.grading.confine",
+                           str(job / "confine.json"), "--"]
+        (job / "confine.json").write_text(settings_json(limits, cgroup), encoding="utf-8")
+    errors: list[str] = []
+
+    def on_error(cell: Any, cell_index: int, execute_reply: dict[str, Any]) -> None:
+        if cell_index < len(notebook.cells) - 1:
+            content = execute_reply.get("content", {})
+            errors.append(f"cell {cell_index}: {str(content.get('ename'))[:80]}: "
+                          f"{str(content.get('evalue'))[:300]}")
+
+    client = _client_class()(notebook, km=manager, timeout=request["cell_timeout"],
+                             allow_errors=True, record_timing=False,
+                             startup_timeout=120, on_cell_error=on_error,
+                             resources={"metadata": {"path": request["cwd"]}})
+    watchdog = None if cgroup is not None or not request["sandboxed"] else \
+        _Watchdog(manager, limits.memory_mb * 1024 * 1024)
     started = time.perf_counter()
     status, message = "executed", ""
     try:
-        client.execute()
+        if watchdog is not None:
+            watchdog.start()
+        client.execute(stdout=open(os.devnull, "wb"), stderr=open(os.devnull, "wb"))  # noqa: SIM115
     except CellTimeoutError as error:
         status, message = "timeout", f"a cell ran longer than {request['cell_timeout']:g} s " \
                                      f"({str(error).splitlines()[0][:200]})"
-    except DeadKernelError as error:
-        status, message = "kernel-died", f"the kernel died ({str(error)[:200]})"
-    notebook.cells.pop()  # the extraction cell is not the student's
-    errors, figures, truncated = _trim(notebook)
-    if any(e.split(": ", 2)[1] == "MemoryError" for e in errors) and status == "executed":
-        status, message = "memory", "a cell ran out of memory (MemoryError)"
-    answers = None
-    if status == "executed" and answers_file.is_file():
-        payload = json.loads(answers_file.read_text(encoding="utf-8"))
-        if payload.get("nonce") == request["nonce"]:
-            answers = payload["answers"]
-    if status == "executed" and answers is None:
-        status, message = "extraction-failed", "the answers could not be read back"
-    return {"status": status, "message": message, "cell_errors": errors,
-            "figures": figures, "truncated": truncated, "answers": answers,
-            "seconds": time.perf_counter() - started}
+    except DeadKernelError:
+        status, message = "kernel-died", "the kernel died"
+    except (RuntimeError, TimeoutError) as error:
+        status, message = "kernel-died", f"the kernel stopped answering " \
+                                         f"({type(error).__name__}: {str(error)[:150]})"
+    except Exception as error:  # a kernel that breaks the messaging raises anything here
+        status, message = "kernel-died", f"the kernel broke the messaging protocol " \
+                                         f"({type(error).__name__})"
+    finally:
+        if watchdog is not None:
+            watchdog.stopped.set()
+    extraction = notebook.cells.pop()  # the extraction cell is not the student's
+    figures, truncated = _trim(notebook)
+    oom = cgroup.oom_kills() if cgroup is not None else 0
+    if (watchdog is not None and watchdog.fired) or oom or \
+            any(": MemoryError:" in e for e in errors):
+        status, message = "memory", f"the notebook used more than {limits.memory_mb} MiB"
+    answers_text = None
+    if status == "executed":
+        for output in extraction.get("outputs", []):
+            data = output.get("data") or {}
+            if isinstance(data.get(ANSWERS_MIME), str):
+                answers_text = data[ANSWERS_MIME][:MAX_ANSWERS_CHARS + 1]
+        if answers_text is None:
+            status, message = "extraction-failed", "the answers could not be read back"
+    return {"status": status, "message": message, "cell_errors": errors[:50],
+            "figures": figures, "truncated": truncated or client.truncated,
+            "answers_text": answers_text, "seconds": time.perf_counter() - started}
 
 
 def main(argv: list[str] | None = None) -> int:
     args = sys.argv[1:] if argv is None else argv
-    request_path = Path(args[0])
-    result = run(request_path)
-    (request_path.parent / "result.json").write_text(json.dumps(result), encoding="utf-8")
+    job = Path(args[0])
+    try:
+        result = run(job)
+    except MemoryError:
+        result = {"status": "output-limit", "message": "the kernel sent more output than "
+                  "the grader keeps", "cell_errors": [], "figures": [], "truncated": True,
+                  "answers_text": None}
+    text = json.dumps(result)
+    with contextlib.suppress(OSError):
+        os.remove(job / "result.json")
+    (job / "result.json.partial").write_text(text, encoding="utf-8")
+    os.replace(job / "result.json.partial", job / "result.json")
     return 0
 
 
