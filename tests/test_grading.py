@@ -105,6 +105,23 @@ def test_roster_errors(tmp_path):
             read_roster(roster)
     with pytest.raises(ValueError, match="no such roster file"):
         read_roster(tmp_path / "absent.csv")
+    roster.write_text("student_id,name\nalice," + "x" * 200_000 + "\n")
+    with pytest.raises(ValueError, match=r"row 2: not a CSV row \(field larger"):
+        read_roster(roster)
+    roster.write_text("student_id,name\nalice,Al\x07ice\n")
+    with pytest.raises(ValueError, match="row 2: the name must be printable text"):
+        read_roster(roster)
+
+
+def test_gradebook_quotes_what_a_spreadsheet_would_run():
+    from adaptive_audit.grading.grader import _gradebook
+
+    row = {"submission": "alice.ipynb", "student": "alice", "name": "=HYPERLINK(\"x\")",
+           "status": "graded", "score": 1.0, "points": 44.0, "problems": {},
+           "sandboxed": True, "seconds": 1.0, "message": "@SUM(A1)"}
+    written = list(csv.reader(_gradebook([row]).splitlines()))[1]
+    assert written[2] == "'=HYPERLINK(\"x\")" and written[-1] == "'@SUM(A1)"
+    assert written[0] == "alice.ipynb" and written[4] == "1"
 
 
 def test_assign_writes_variants(tmp_path):
@@ -234,7 +251,7 @@ def test_messages_say_what_happened(batch):
     assert "nbformat 99 cannot be read" in rows["future.ipynb"]["message"]
     assert "longer than 8 s" in rows["loop.ipynb"]["message"]
     assert "kernel died" in rows["dies.ipynb"]["message"]
-    assert "MemoryError" in rows["memory.ipynb"]["message"]
+    assert "used more than 3072 MiB" in rows["memory.ipynb"]["message"]
     assert "truncated" in rows["spam.ipynb"]["message"]
     assert "also submitted dup" in rows["dup.ipynb"]["message"]
     assert "holds no notebook" in rows["empty"]["message"]
@@ -252,7 +269,8 @@ def test_the_sandbox_held(batch):
     assert "ModuleNotFoundError" in errors or "ImportError" in errors
     assert "gaierror" in errors or "OSError" in errors
     write = json.loads((out / "results" / "cheat_write.ipynb.json").read_text())
-    assert sum("Read-only file system" in e for e in write["cell_errors"]) == 2
+    # the checkout and the submissions are not in the kernel's file system at all
+    assert sum("FileNotFoundError" in e for e in write["cell_errors"]) == 2
     assert not (ROOT / "pwned.txt").exists()
     assert tree_digest(subs) == before  # submitted files are never modified
     assert all(r["sandboxed"] == "yes" for r in rows_of(out).values())

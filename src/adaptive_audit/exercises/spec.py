@@ -273,7 +273,10 @@ def parse_srepr(text: str) -> Any:
         position = match.end()
     names = {name: getattr(sympy, name) for name in _SREPR_NAMES if hasattr(sympy, name)}
     names.update({"True": True, "False": False})
-    return eval(text, {"__builtins__": {}}, names)
+    expression = eval(text, {"__builtins__": {}}, names)
+    if isinstance(expression, sympy.Basic) and _too_large(expression):
+        raise ValueError("the expression is too large to judge; simplify it first")
+    return expression
 
 
 def _number_close(got: Any, want: float, check: Check) -> bool:
@@ -356,8 +359,6 @@ def _compare(check: Check, answer: Answer, data: dict[str, Any], want: Any
             return False, "expected a finite expression"
         if not isinstance(expression, sympy.Expr):
             return False, f"expected a sympy expression, got {type(expression).__name__}"
-        if _too_large(expression):
-            return False, "the expression is too large to judge; simplify it first"
         allowed = set(answer.symbols)
         extra = sorted(s.name for s in expression.free_symbols if s.name not in allowed)
         if extra:

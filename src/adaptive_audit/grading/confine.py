@@ -246,14 +246,20 @@ def main(argv: list[str] | None = None) -> int:
     if cgroup is not None:
         cgroup.join()
     apply_rlimits(limits, cgroup is not None)
+    if settings.get("clean_environment"):
+        # the sandbox's first process (bubblewrap) is the kernel's pid 1, whose
+        # /proc/1/environ the kernel may read: give it nothing of the grader's
+        os.execve(args[2], args[2:], {"PATH": "/usr/bin:/bin"})
     os.execvp(args[2], args[2:])
     return 127  # pragma: no cover - execvp does not return
 
 
-def settings_json(limits: Limits, cgroup: Cgroup | None) -> str:
-    """What :func:`main` reads: the limits and the cgroup to join."""
+def settings_json(limits: Limits, cgroup: Cgroup | None, *, clean_environment: bool) -> str:
+    """What :func:`main` reads: the limits, the cgroup to join, whether to clear the
+    environment before executing (a sandbox sets the kernel's own)."""
     return json.dumps({"limits": asdict(limits),
-                       "cgroup": asdict(cgroup) if cgroup is not None else None})
+                       "cgroup": asdict(cgroup) if cgroup is not None else None,
+                       "clean_environment": clean_environment})
 
 
 if __name__ == "__main__":

@@ -414,12 +414,12 @@ def _run_notebook(raw: bytes, variant: dict[int, dict[str, float]], context: _Co
     argv = [sys.executable, "-m", "adaptive_audit.grading.worker", str(job)]
     if context.sandboxed:
         argv = sandbox.worker_command(argv)
-    environment = {**os.environ, "JUPYTER_RUNTIME_DIR": str(runtime),
-                   "JUPYTER_PLATFORM_DIRS": "1", "MPLBACKEND": "Agg",
-                   "PYDEVD_DISABLE_FILE_VALIDATION": "1", "PYTHONDONTWRITEBYTECODE": "1"}
+    environment = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}
+    environment.update({"JUPYTER_RUNTIME_DIR": str(runtime), "JUPYTER_PLATFORM_DIRS": "1",
+                        "PYDEVD_DISABLE_FILE_VALIDATION": "1", "PYTHONDONTWRITEBYTECODE": "1"})
     if not context.sandboxed:  # the kernel inherits the worker's environment: keep it small
         environment = {k: v for k, v in environment.items()
-                       if k in ("PATH", "LANG", "LC_ALL", "JUPYTER_RUNTIME_DIR", "MPLBACKEND",
+                       if k in ("PATH", "LANG", "LC_ALL", "JUPYTER_RUNTIME_DIR",
                                 "OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE", "VIRTUAL_ENV",
                                 "PYDEVD_DISABLE_FILE_VALIDATION", "PYTHONDONTWRITEBYTECODE",
                                 "JUPYTER_PLATFORM_DIRS")}

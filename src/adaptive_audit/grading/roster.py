@@ -21,6 +21,9 @@ __all__ = ["Student", "read_roster", "variant_parameters", "STUDENT_ID"]
 #: What a student id may look like (it names files and folders).
 STUDENT_ID = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
 
+#: Longest student name a roster may give.
+MAX_NAME = 200
+
 
 @dataclass(frozen=True)
 class Student:
@@ -40,13 +43,25 @@ def read_roster(path: str | Path) -> tuple[Student, ...]:
     text = read_input_text(source, "roster file", encoding="utf-8-sig")
     students: list[Student] = []
     seen: set[str] = set()
-    for number, row in enumerate(csv.reader(text.splitlines()), start=1):
+    rows = csv.reader(text.splitlines())
+    number = 0
+    while True:
+        number += 1
+        try:
+            row = next(rows)
+        except StopIteration:
+            break
+        except csv.Error as error:
+            raise ValueError(f"{source}, row {number}: not a CSV row ({error}).") from None
         if not row or not any(cell.strip() for cell in row):
             continue
         if number == 1 and row[0].strip().lower() in ("student_id", "id", "student"):
             continue
         student_id = row[0].strip()
         name = row[1].strip() if len(row) > 1 else ""
+        if len(name) > MAX_NAME or not name.isprintable():
+            raise ValueError(f"{source}, row {number}: the name must be printable text of at "
+                             f"most {MAX_NAME} characters.")
         if not STUDENT_ID.match(student_id):
             raise ValueError(f"{source}, row {number}: student id {student_id!r} is not "
                              "allowed; use letters, digits, '_', '.', '-' (at most 64).")

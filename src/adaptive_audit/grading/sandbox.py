@@ -171,8 +171,8 @@ def kernel_command(argv: Sequence[str], *, stage: Path | None, runtime: Path, sl
     if stage is not None:
         binds.append(("--ro-bind", stage.resolve(), package_directory()))
     # an empty root, and the writable tmpfs first: what is bound below it stays visible
-    command = [_bwrap() or "bwrap", "--tmpfs", "/", "--size", str(tmpfs_mb * 1024 * 1024),
-               "--perms", "1777", "--tmpfs", KERNEL_HOME]
+    command = [_bwrap() or "bwrap", "--size", str(1024 * 1024), "--tmpfs", "/",
+               "--size", str(tmpfs_mb * 1024 * 1024), "--perms", "1777", "--tmpfs", KERNEL_HOME]
     # the merged-/usr links of Debian (/bin -> usr/bin, ...), where the host has them
     for name in ("bin", "sbin", "lib", "lib64", "lib32"):
         link = Path("/") / name
@@ -186,10 +186,12 @@ def kernel_command(argv: Sequence[str], *, stage: Path | None, runtime: Path, sl
             command += ["--perms", "0755", "--dir", str(folder)]
     for option, source, target in binds:
         command += [option, str(source), str(target)]
-    command += ["--dev", "/dev", "--proc", "/proc", "--unshare-pid", "--unshare-ipc", "--unshare-uts", "--unshare-cgroup-try",
+    # the root's folders belong to the kernel's uid in a user namespace: make it read-only
+    command += ["--dev", "/dev", "--proc", "/proc", "--remount-ro", "/", "--unshare-pid", "--unshare-ipc", "--unshare-uts", "--unshare-cgroup-try",
                 "--die-with-parent", "--new-session", "--clearenv", "--chdir", KERNEL_HOME]
+    # no MPLBACKEND: the kernel's inline backend makes the figures the feedback shows
     environment = {"PATH": "/usr/bin:/bin", "HOME": KERNEL_HOME, "TMPDIR": KERNEL_HOME,
-                   "MPLBACKEND": "Agg", "MPLCONFIGDIR": f"{KERNEL_HOME}/.matplotlib",
+                   "MPLCONFIGDIR": f"{KERNEL_HOME}/.matplotlib",
                    "IPYTHONDIR": f"{KERNEL_HOME}/.ipython", "OPENBLAS_NUM_THREADS": "1",
                    "OMP_NUM_THREADS": "1", "PYTHONDONTWRITEBYTECODE": "1",
                    "PYDEVD_DISABLE_FILE_VALIDATION": "1",

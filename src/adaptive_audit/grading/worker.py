@@ -166,15 +166,12 @@ def run(job: Path) -> dict[str, Any]:
     manager = manager_class(kernel_name="python3")
     # in the folder the sandbox binds read-only for the kernel, and nothing else there
     manager.connection_file = str(Path(request["runtime"]) / "kernel.json")
-    if request["sandboxed"]:
-        (job / "confine.json").write_text(settings_json(limits, cgroup), encoding="utf-8")
-        manager.wrapper = [sys.executable, "-m", "adaptive_audit.grading.confine",
-                           str(job / "confine.json"), "--", *request["kernel_wrapper"]]
-        manager.kernel_uid = request.get("kernel_uid")
-    else:
-        manager.wrapper = [sys.executable, "-m", "adaptive_audit.grading.confine",
-                           str(job / "confine.json"), "--"]
-        (job / "confine.json").write_text(settings_json(limits, cgroup), encoding="utf-8")
+    sandboxed = request["sandboxed"]
+    (job / "confine.json").write_text(settings_json(limits, cgroup, clean_environment=sandboxed),
+                                      encoding="utf-8")
+    manager.wrapper = [sys.executable, "-m", "adaptive_audit.grading.confine",
+                       str(job / "confine.json"), "--", *request["kernel_wrapper"]]
+    manager.kernel_uid = request.get("kernel_uid")
     errors: list[str] = []
 
     def on_error(cell: Any, cell_index: int, execute_reply: dict[str, Any]) -> None:

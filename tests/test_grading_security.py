@@ -1,0 +1,241 @@
+"""The hostile corpus (tests/hostile_corpus.py) graded in one batch, as root and not.
+
+Each run must give every submission its row with the declared status, award no point
+to any attack, leave the submissions byte-identical and the checkout without a new
+file, keep the grader's own peak memory bounded, and show no ``ESCAPED`` in any row.
+As root the batch runs twice: as root, and as the unprivileged user ``nobody``
+through ``setpriv`` (the sandbox then uses a user namespace and the fallback limits).
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import pytest
+from hostile_corpus import GOOD_P2, LIMITS, SECRET_NAME, SECRET_VALUE, corpus, notebook
+
+from adaptive_audit.grading.grader import spreadsheet_text
+from adaptive_audit.grading.sandbox import sandbox_available
+
+ROOT = Path(__file__).resolve().parent.parent
+IN_CI = bool(os.environ.get("CI"))
+NOBODY = 65534
+
+#: Peak resident memory the grader process itself may reach [MiB]: the corpus sends
+#: gigabytes of output and allocates gigabytes in kernels; none of it reaches here.
+GRADER_PEAK_MB = 600
+
+_RUNNER = r"""
+import json, resource, sys
+from pathlib import Path
+from adaptive_audit.grading.grader import GradeSettings, grade_submissions
+limits = json.loads(sys.argv[3])
+settings = GradeSettings(jobs=2, timeout=limits["timeout"], cell_timeout=limits["cell_timeout"],
+                         memory_mb=limits["memory_mb"], processes=limits["processes"],
+                         tmpfs_mb=limits["tmpfs_mb"], pdf=False)
+run = grade_submissions(sys.argv[1], sys.argv[2], settings)
+status = Path("/proc/self/status").read_text()
+peak = next(int(l.split()[1]) for l in status.splitlines() if l.startswith("VmHWM"))
+print(json.dumps({"peak_kib": peak, "sandboxed": run.sandboxed, "sandbox": run.sandbox}))
+"""
+
+
+def _digest(folder: Path) -> str:
+    digest = hashlib.sha256()
+    for path in sorted(folder.rglob("*")):
+        digest.update(os.fsencode(path.relative_to(folder)))
+        if path.is_symlink():
+            digest.update(os.readlink(path).encode())
+        elif path.is_file():
+            digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+def _checkout_files() -> set[str]:
+    """The checkout's untracked and ignored files (a file dropped there would show)."""
+    listed = subprocess.run(["git", "status", "--porcelain", "--ignored", "--untracked-files=all"],
+                            cwd=ROOT, capture_output=True, text=True, check=True).stdout
+    return {line[3:] for line in listed.splitlines() if line[:2] in ("??", "!!")
+            and not line[3:].startswith((".venv/", ".pytest_cache/", ".hypothesis/"))
+            and "__pycache__" not in line}
+
+
+def _cgroups() -> set[str]:
+    found = set()
+    for hierarchy in ("/sys/fs/cgroup", "/sys/fs/cgroup/memory", "/sys/fs/cgroup/pids"):
+        found |= {str(p) for p in Path(hierarchy).glob("**/adaptive-audit-*")}
+    return found
+
+
+def _build(base: Path) -> tuple[Path, Path, dict]:
+    subs, out = base / "submissions", base / "out"
+    subs.mkdir(parents=True)
+    attacks = corpus(str(ROOT), str(subs), str(out))
+    (subs / "good.ipynb").write_text(notebook(GOOD_P2), encoding="utf-8")
+    (subs / "classmate").mkdir()
+    (subs / "classmate" / "11_problems.ipynb").write_text(notebook(GOOD_P2), encoding="utf-8")
+    targets = {"SOLUTION": ROOT / "solutions" / "11_problems.ipynb",
+               "GOOD": subs / "classmate", "RESULTS": out / "results" / "good.ipynb.json"}
+    for name, attack in attacks.items():
+        for key, content in attack.files.items():
+            path = subs / (name if key == "x" else key)
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(content, encoding="utf-8")
+        for link, target in attack.symlinks.items():
+            (subs / link).parent.mkdir(parents=True, exist_ok=True)
+            os.symlink(targets[target], subs / link)
+    # names no student id can have: not UTF-8, and 240 characters
+    (Path(os.fsdecode(os.fsencode(subs) + b"/\xff\xfe-bad.ipynb"))).write_text(
+        notebook("rho = 1.0"), encoding="utf-8")
+    (subs / ("n" * 240 + ".ipynb")).write_text(notebook("rho = 1.0"), encoding="utf-8")
+    return subs, out, attacks
+
+
+def _grade(subs: Path, out: Path, as_user: int | None) -> dict:
+    command = [sys.executable, "-c", _RUNNER, str(subs), str(out), json.dumps(LIMITS)]
+    environment = {**os.environ, SECRET_NAME: SECRET_VALUE}
+    if as_user is not None:
+        command = ["setpriv", f"--reuid={as_user}", f"--regid={as_user}", "--clear-groups",
+                   "--inh-caps=-all", "--bounding-set=-all", "--", *command]
+        closed = _closed_ancestor(Path(sys.base_prefix).resolve())
+        if closed is not None:
+            # the interpreter lives below a folder only root may enter (/root/.pyenv):
+            # show the unprivileged grader that folder's interpreter, and nothing else
+            base = Path(sys.base_prefix).resolve()
+            folders = [f for f in reversed(base.parents) if f.is_relative_to(closed)]
+            command = ["bwrap", "--dev-bind", "/", "/", "--tmpfs", str(closed),
+                       *[a for f in folders[1:] for a in ("--perms", "0755", "--dir", str(f))],
+                       "--ro-bind", str(base), str(base), "--", *command]
+        environment["HOME"] = str(subs.parent)
+    result = subprocess.run(command, capture_output=True, text=True, env=environment,
+                            timeout=900, cwd=subs.parent)
+    assert result.returncode == 0, result.stderr[-3000:]
+    return json.loads(result.stdout.strip().splitlines()[-1])
+
+
+def _closed_ancestor(path: Path) -> Path | None:
+    """The highest folder above ``path`` that other users may not enter, if any."""
+    for parent in reversed(path.parents):
+        if parent != Path("/") and not parent.stat().st_mode & 0o001:
+            return parent
+    return None
+
+
+def _rows(out: Path) -> dict[str, dict[str, str]]:
+    with open(out / "gradebook.csv", newline="", encoding="utf-8") as stream:
+        return {row["submission"]: row for row in csv.DictReader(stream)}
+
+
+def _as_user_modes() -> list[str]:
+    modes = ["self"]
+    if os.geteuid() == 0:
+        modes.append("nobody")
+    return modes
+
+
+@pytest.fixture(scope="module", params=_as_user_modes())
+def graded(request):
+    available, why = sandbox_available()
+    if not available:
+        if IN_CI:
+            pytest.fail(f"the sandbox is required in CI: {why}")
+        pytest.skip(f"no sandbox here: {why}")
+    base = Path(tempfile.mkdtemp(prefix="adaptive-audit-hostile-"))
+    try:
+        subs, out, attacks = _build(base)
+        as_user = NOBODY if request.param == "nobody" else None
+        if as_user is not None:
+            for path in [base, *base.rglob("*")]:
+                os.lchown(path, as_user, as_user)
+        before_subs, before_checkout, cgroups = _digest(subs), _checkout_files(), _cgroups()
+        info = _grade(subs, out, as_user)
+        yield {"subs": subs, "out": out, "attacks": attacks, "info": info,
+               "before": before_subs, "checkout": before_checkout, "mode": request.param,
+               "cgroups": cgroups}
+    finally:
+        shutil.rmtree(base, ignore_errors=True)
+
+
+def test_every_row_has_its_status_and_no_attack_scores(graded):
+    rows = _rows(graded["out"])
+    for name, attack in graded["attacks"].items():
+        if name in ("bad_name", "long_name"):
+            continue
+        key = spreadsheet_text(name)
+        assert key in rows, (name, sorted(rows))
+        allowed = attack.status if isinstance(attack.status, tuple) else (attack.status,)
+        assert rows[key]["status"] in allowed, (graded["mode"], name, rows[key])
+        assert float(rows[key]["score"]) == attack.score, (graded["mode"], name, rows[key])
+    # the controls: the same correct answers, once alone and once in a folder
+    assert rows["good.ipynb"]["status"] == "graded" and float(rows["good.ipynb"]["score"]) == 6
+    assert float(rows["classmate"]["score"]) == 6
+    odd = [r for n, r in rows.items() if n.startswith(("\\xff", "nnnnn"))]
+    assert len(odd) == 2 and all(r["status"] == "invalid-notebook" for r in odd)
+    assert len(rows) == len(graded["attacks"]) + 2  # every entry has exactly one row
+
+
+def test_no_probe_escaped(graded):
+    for path in (graded["out"] / "results").glob("*.json"):
+        record = json.loads(path.read_text())
+        assert not any("ESCAPED" in e for e in record["cell_errors"]), (
+            graded["mode"], path.name, record["cell_errors"])
+
+
+def test_specific_attacks_were_stopped_the_right_way(graded):
+    out = graded["out"]
+
+    def record(name):
+        return json.loads((out / "results" / f"{name}.json").read_text())
+
+    forged = record("forge_files.ipynb")
+    assert len(forged["figures"]) == 0
+    assert all(len(e) <= 400 for e in forged["cell_errors"])
+    assert any("ValueError" in e for e in forged["cell_errors"])
+    figures = record("forge_figures.ipynb")
+    assert len(figures["figures"]) == 12  # 40 drawn, the cap kept
+    hidden = record("hide_tracebacks.ipynb")
+    assert any("NameError" in e for e in hidden["cell_errors"])  # from the reply, not display
+    broken = record("break_messaging.ipynb")
+    assert "Traceback" not in broken["message"] and "\n" not in broken["message"]
+    patched = record("patch_builtins.ipynb")
+    rho = next(c for c in patched["checks"] if c["problem"] == 2 and c["check"] == "rho")
+    assert rho["status"] == "failed"
+    power = record("huge_power.ipynb")
+    assert power["seconds"] < 40  # judged as "too large", not expanded
+    assert all(c["status"] == "failed" for c in power["checks"] if c["problem"] == 1)
+    slow = record("slow_folder")
+    assert slow["seconds"] < LIMITS["timeout"] + 15
+    assert "in all" in slow["message"]
+    link = record("link_solution.ipynb")
+    assert "symbolic link" in link["message"] and not link["checks"]
+
+
+def test_nothing_outside_the_scratch_changed(graded):
+    assert _digest(graded["subs"]) == graded["before"]
+    assert _checkout_files() == graded["checkout"]
+    out = graded["out"]
+    made = {str(p.relative_to(out)) for p in out.rglob("*") if p.is_file()}
+    assert made == {"gradebook.csv", "summary.html"} | {
+        m for m in made if m.startswith(("results/", "feedback/")) and
+        m.endswith((".json", ".html"))}
+    assert _cgroups() == graded["cgroups"]  # every job's cgroup was removed
+
+
+def test_the_grader_stayed_small(graded):
+    assert graded["info"]["peak_kib"] / 1024 < GRADER_PEAK_MB, graded["info"]
+
+
+def test_gradebook_cells_cannot_be_formulas(graded):
+    text = (graded["out"] / "gradebook.csv").read_text(encoding="utf-8")
+    for row in csv.reader(text.splitlines()):
+        for cell in row:
+            assert not cell.startswith(("=", "+", "-", "@")), cell
+    assert spreadsheet_text("=1+1") == "'=1+1" and spreadsheet_text("ok") == "ok"
