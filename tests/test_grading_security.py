@@ -20,10 +20,10 @@ import tempfile
 from pathlib import Path
 
 import pytest
-from hostile_corpus import GOOD_P2, LIMITS, SECRET_NAME, SECRET_VALUE, corpus, notebook
 
 from adaptive_audit.grading.grader import spreadsheet_text
 from adaptive_audit.grading.sandbox import sandbox_available
+from hostile_corpus import GOOD_P2, LIMITS, SECRET_NAME, SECRET_VALUE, corpus, notebook
 
 ROOT = Path(__file__).resolve().parent.parent
 IN_CI = bool(os.environ.get("CI"))

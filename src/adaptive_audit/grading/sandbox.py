@@ -187,7 +187,8 @@ def kernel_command(argv: Sequence[str], *, stage: Path | None, runtime: Path, sl
     for option, source, target in binds:
         command += [option, str(source), str(target)]
     # the root's folders belong to the kernel's uid in a user namespace: make it read-only
-    command += ["--dev", "/dev", "--proc", "/proc", "--remount-ro", "/", "--unshare-pid", "--unshare-ipc", "--unshare-uts", "--unshare-cgroup-try",
+    command += ["--dev", "/dev", "--proc", "/proc", "--remount-ro", "/",
+                "--unshare-pid", "--unshare-ipc", "--unshare-uts", "--unshare-cgroup-try",
                 "--die-with-parent", "--new-session", "--clearenv", "--chdir", KERNEL_HOME]
     # no MPLBACKEND: the kernel's inline backend makes the figures the feedback shows
     environment = {"PATH": "/usr/bin:/bin", "HOME": KERNEL_HOME, "TMPDIR": KERNEL_HOME,
