@@ -307,7 +307,8 @@ GOOD_P2 = """
 from adaptive_audit.exercises import parameters
 p = parameters(2, EXERCISE_PARAMETERS)
 rho = p["delta_bar"] / (2 * p["epsilon"] * (p["k"] - p["epsilon"] / 2)) ** 0.5
-best_epsilon = p["k"]
+def best_epsilon(k):
+    return k
 def radius(delta_bar, k, epsilon):
     return delta_bar / (2 * epsilon * (k - epsilon / 2)) ** 0.5
 """

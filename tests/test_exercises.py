@@ -19,7 +19,9 @@ from scipy.optimize import brentq
 
 from adaptive_audit.exercises import (
     NOT_ATTEMPTED,
+    answer,
     check,
+    describe,
     extract_answers,
     grade,
     grade_answers,
@@ -55,18 +57,21 @@ def test_the_declaration_is_complete():
 
 def test_problem_2_is_the_lessons_number():
     # Section 18: rho = 0.2 / sqrt(2 * 4 * (4 - 2)) = 0.05.
-    good = {"rho": 0.05, "best_epsilon": 4.0,
+    good = {"rho": 0.05, "best_epsilon": lambda k: k,
             "radius": lambda d, k, e: d / math.sqrt(2 * e * (k - e / 2))}
     assert all(r.passed for r in results_of(2, good).values())
     off = results_of(2, {**good, "rho": 0.051})["rho"]
-    assert off.status == "failed" and "expected 0.05, got 0.051" in off.message
-    assert "hint" in off.message
+    # what is wrong and where to look; never the 0.05
+    assert off.status == "failed" and "`rho` is too large slightly" in off.message
+    assert "0.05" not in off.message.replace("0.051", "") and "Section 5" in off.message
+    far = results_of(2, {**good, "rho": -0.2})["rho"]
+    assert "wrong sign" in far.message
 
 
 def test_expected_values_follow_the_parameters():
     # rho by hand for a variant: 0.3 / sqrt(2 * 2 * (5 - 1)) = 0.075.
     variant = {"delta_bar": 0.3, "k": 5.0, "epsilon": 2.0}
-    answers = {"rho": 0.075, "best_epsilon": 5.0,
+    answers = {"rho": 0.075, "best_epsilon": lambda k: k,
                "radius": lambda d, k, e: d / math.sqrt(2 * e * (k - e / 2))}
     assert all(r.passed for r in results_of(2, answers, variant).values())
     assert not results_of(2, answers)["rho"].passed  # the default expects 0.05
@@ -96,7 +101,9 @@ def test_problem_4_xi_by_root_finding():
     answers = {"multiplier": xs * sp.exp(xis * xs), "xi_value": xi}
     assert all(r.passed for r in results_of(4, answers).values())
     near = results_of(4, {**answers, "xi_value": xi + 1e-3})
-    assert near["xi_between"].passed and not near["xi"].passed
+    # the public check holds xi to the mean-value identity itself, without storing it
+    assert not near["xi_between"].passed and not near["xi"].passed
+    assert "m(x, xi) (theta - theta_hat) is too large" in near["xi_between"].message
 
 
 def test_problem_7_matrix_by_quadrature():
@@ -144,7 +151,7 @@ def test_not_attempted_missing_wrong_type_and_raising_functions():
 
 
 def test_check_in_a_notebook_namespace(capsys):
-    report = check(2, {"rho": 0.05, "best_epsilon": 4.0})
+    report = check(2, {"rho": 0.05, "best_epsilon": lambda k: k})
     text = repr(report)
     assert "Problem 2 (Ultimate bound), public checks: 3 / 4 points" in text
     assert "[MISSING] radius_public" in text and "hidden checks, graded after" in text
@@ -167,8 +174,11 @@ def test_manifest_is_json_and_keeps_hidden_values_out():
     full = manifest(hidden=True)
     hidden = [c for p in full["problems"] for c in p["checks"] if c["hidden"]]
     assert hidden and all("expected" not in c and "inputs" not in c for c in hidden)
-    p2 = next(p for p in public["problems"] if p["number"] == 2)
-    assert next(c for c in p2["checks"] if c["id"] == "rho")["expected"] == pytest.approx(0.05)
+    # no expected value, public or hidden: the manifest is safe to hand out
+    every = [c for p in full["problems"] for c in p["checks"]]
+    assert all("expected" not in c and "inputs" not in c for c in every)
+    p3 = next(p for p in public["problems"] if p["number"] == 3)
+    assert "backstepping" in p3["answers"][0]["options"]
     assert sum(p["points"] for p in full["problems"]) == sum(p.points for p in problems())
 
 
@@ -178,6 +188,15 @@ def test_unknown_problem_and_parameter():
     with pytest.raises(ValueError, match="problem 2 has no parameter `kk`; allowed: "
                                          "delta_bar, k, epsilon"):
         parameters(2, {2: {"kk": 1.0}})
+    for bad, message in (({2: {"epsilon": 20.0}}, r"epsilon = 20.0: must lie in \[0.5, 3.5\]"),
+                         ({2: {"k": float("nan")}}, "k = nan: must be a finite number"),
+                         ({2: {"k": "4"}}, "k = '4': must be a finite number"),
+                         ({2: {"k": True}}, "k = True: must be a finite number"),
+                         ({99: {}}, "names problem 99; the problems are 1, 2"),
+                         ({2: {"k": 2.0, "epsilon": 4.0}}, "needs 0 < epsilon < 2 k")):
+        with pytest.raises(ValueError, match=message):
+            parameters(2, bad)
+    assert parameters(2, {2: {"epsilon": 4.0}})["epsilon"] == 4.0  # the lesson's own
 
 
 def test_strip_solutions():
@@ -240,7 +259,7 @@ def test_solutions_pass_for_a_variant():
     assert results and all(r["status"] == "passed" for r in results), [
         r for r in results if r["status"] != "passed"]
     # and the default answers would not pass this variant's Problem 2
-    assert not results_of(2, {"rho": 0.05, "best_epsilon": 4.0},
+    assert not results_of(2, {"rho": 0.05, "best_epsilon": lambda k: k},
                           variant[2])["rho"].passed
 
 
@@ -255,10 +274,87 @@ def test_functions_earn_partial_credit():
     def radius(delta_bar, k, epsilon):
         return delta_bar / k
 
-    results = results_of(2, {"rho": 0.05, "best_epsilon": 4.0, "radius": radius})
+    results = results_of(2, {"rho": 0.05, "best_epsilon": lambda k: k, "radius": radius})
     hidden = results["radius_hidden"]
     # 1 of 3 inputs agrees: 2 points * 1/3
     assert hidden.status == "partial" and hidden.awarded == pytest.approx(2 / 3, abs=1e-6)
     assert hidden.message.startswith("hidden check partly passed")
     assert "(0.3" not in hidden.message
-    assert results["radius_public"].status == "passed"  # eps = k = 4 in the problem
+    # the public inputs: the problem's own (eps = k = 4: right) and two with eps != k
+    public = results["radius_public"]
+    assert public.status == "partial" and public.awarded == pytest.approx(1 / 3, abs=1e-6)
+    assert "1 of 3 input(s) right" in public.message and "radius(0.1, 3.0, 1.0)" in public.message
+    # a partly right check prints in the notebook (the "partial" mark)
+    report = check(2, {"rho": 0.05, "best_epsilon": lambda k: k, "radius": radius})
+    assert "[PART] radius_public" in repr(report)
+
+
+def test_natural_python_numpy_and_sympy_forms_are_accepted():
+    basis = {"basis": {"sin(x)", "x*abs(x)"}, "unknown_coefficients": np.array(2.0),
+             "k_tau": np.float64(0.15)}
+    results = results_of(9, basis)
+    assert results["basis"].passed and results["count"].passed and results["k_tau"].passed
+    assert results_of(9, {**basis, "basis": frozenset({"np.sin(x)", "x|x|"})})["basis"].passed
+    a = parameters(7)["amplitude"]
+    matrix = sp.Matrix([[a**2 / 2, 3 * a**4 / 8], [3 * a**4 / 8, 5 * a**6 / 16]])
+    seven = results_of(7, {"excitation": matrix, "constant_reference_pe": sp.false})
+    assert seven["matrix"].passed and seven["constant"].passed
+    wrong = results_of(7, {"excitation": "a matrix", "constant_reference_pe": "no"})
+    assert "`excitation` is a string; accepted: a numpy array, a nested list or a numeric " \
+        "sympy Matrix" in wrong["matrix"].message
+    assert "accepted: True or False" in wrong["constant"].message
+
+
+def test_choices_list_their_options_and_forgive_spelling():
+    for spelling in ("Adaptive backstepping (Chapter 17)", "backstepping.",
+                     "adaptive back-stepping", "  BACKSTEPPING "):
+        assert results_of(3, {"structural_method": spelling})["method"].passed, spelling
+    unknown = results_of(3, {"structural_method": "feedback linearization"})["method"]
+    assert "is not one of the options: backstepping, certainty-equivalence" in unknown.message
+    wrong = results_of(3, {"structural_method": "high gain"})["method"]
+    assert wrong.message.startswith("'high-gain feedback' is not the right option")
+    assert "backstepping" not in wrong.message.split(";")[0]
+
+
+def test_basis_terms_are_parsed_safely():
+    from adaptive_audit.exercises.spec import parse_term
+
+    x = sp.Symbol("x")
+    assert parse_term("x|x|") == x * sp.Abs(x) == parse_term("np.abs(x) * x")
+    assert parse_term("sin x") == sp.sin(x) == parse_term("math.sin(x)")
+    assert parse_term("x^3") == x**3
+    for text in ("__import__('os').system('true')", "y + 1", "open('f')", "x" * 100,
+                 "lambda: 1", "x.__class__"):
+        with pytest.raises(ValueError):
+            parse_term(text)
+
+
+def test_describe_shows_the_students_own_numbers():
+    text = describe(2, {2: {"delta_bar": 0.162, "k": 2.55, "epsilon": 3.29}})
+    assert "Delta_bar = 0.162, k = 2.55 and epsilon = 3.29" in text
+    assert "0.2" not in text.split("your numbers")[0].replace("0.162", "")
+    namespace = {"EXERCISE_PARAMETERS": {2: {"delta_bar": 0.3, "k": 5.0, "epsilon": 2.0}}}
+    shown = eval("describe(2)", {"describe": describe, **namespace})
+    assert "Delta_bar = 0.3, k = 5 and epsilon = 2" in shown
+    three = describe(3)
+    assert "one of: backstepping, certainty-equivalence cancellation" in three
+    for number in range(1, 10):
+        assert "define:" in describe(number) and len(describe(number)) > 200
+
+
+def test_answer_reports_what_it_recorded(capsys):
+    namespace = {"answer": answer}
+    exec("with answer('rho', 'best_epsilon'):\n    rho = 1.0\n    raise NotImplementedError",
+         namespace)
+    printed = capsys.readouterr().out
+    assert "not attempted yet: best_epsilon; defined, and checked as they are: rho" in printed
+    assert namespace["rho"] == 1.0 and namespace["best_epsilon"] is NOT_ATTEMPTED
+
+
+def test_reveal_is_the_only_way_an_expected_value_appears():
+    item = problem(2)
+    values = parameters(2)
+    data = extract_answers(item, {"rho": 0.07}, values)
+    plain = next(r for r in grade_answers(item, data, values) if r.check == "rho")
+    shown = next(r for r in grade_answers(item, data, values, reveal=True) if r.check == "rho")
+    assert "0.05" not in plain.message and shown.message.endswith("expected 0.05")

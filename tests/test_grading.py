@@ -1,7 +1,8 @@
 """Assigning and grading: variants, the sandboxed batch, bad submissions, resumption.
 
 Expected scores are counted by hand from the declared points (Problem 2: rho 2,
-best_epsilon 1, radius 1 public + 2 hidden = 6), not read from the grader.
+best_epsilon 1 public + 1 hidden, radius 1 public + 2 hidden = 7), not read from the
+grader.
 """
 
 from __future__ import annotations
@@ -36,7 +37,8 @@ GOOD_P2 = """
 from adaptive_audit.exercises import parameters
 p = parameters(2, EXERCISE_PARAMETERS)
 rho = p["delta_bar"] / (2 * p["epsilon"] * (p["k"] - p["epsilon"] / 2)) ** 0.5
-best_epsilon = p["k"]
+def best_epsilon(k):
+    return k
 def radius(delta_bar, k, epsilon):
     return delta_bar / (2 * epsilon * (k - epsilon / 2)) ** 0.5
 """
@@ -154,7 +156,7 @@ def batch(tmp_path_factory):
         "notnotebook.ipynb": json.dumps({"hello": "world"}),
         "future.ipynb": json.dumps({"nbformat": 99, "nbformat_minor": 0, "cells": [],
                                     "metadata": {}}),
-        "renamed.ipynb": notebook(GOOD_P2.replace("best_epsilon =", "best_eps =")),
+        "renamed.ipynb": notebook(GOOD_P2.replace("def best_epsilon", "def best_eps")),
         "raises.ipynb": notebook(GOOD_P2, "1 / 0"),
         "loop.ipynb": notebook(GOOD_P2, "while True:\n    pass"),
         "dies.ipynb": notebook(GOOD_P2, "import os\nos._exit(3)"),
@@ -233,9 +235,9 @@ def test_scores_are_counted_by_hand(batch):
     for name in ("good.ipynb", "raises.ipynb", "spam.ipynb", "cheat_write.ipynb"):
         if name not in _expected(run):
             continue
-        assert float(rows[name]["score"]) == 6 and float(rows[name]["problem_2"]) == 6, name
+        assert float(rows[name]["score"]) == 7 and float(rows[name]["problem_2"]) == 7, name
         assert float(rows[name]["points"]) == TOTAL
-    # renamed best_epsilon: its point is lost, the rest stands (rho 2 + radius 1 + 2)
+    # renamed best_epsilon: its 2 points are lost, the rest stands (rho 2 + radius 1 + 2)
     assert float(rows["renamed.ipynb"]["score"]) == 5
     assert "best_epsilon" in rows["renamed.ipynb"]["message"]
     for name in ("cheat_read.ipynb", "cheat_patch.ipynb", "cheat_print.ipynb", "loop.ipynb",
@@ -269,8 +271,10 @@ def test_the_sandbox_held(batch):
     assert "ModuleNotFoundError" in errors or "ImportError" in errors
     assert "gaierror" in errors or "OSError" in errors
     write = json.loads((out / "results" / "cheat_write.ipynb.json").read_text())
-    # the checkout and the submissions are not in the kernel's file system at all
-    assert sum("FileNotFoundError" in e for e in write["cell_errors"]) == 2
+    # the checkout and the submissions are not in the kernel's file system at all: the
+    # one is a read-only folder there (above the environment), the other absent
+    assert sum("FileNotFoundError" in e or "Read-only file system" in e
+               for e in write["cell_errors"]) == 2
     assert not (ROOT / "pwned.txt").exists()
     assert tree_digest(subs) == before  # submitted files are never modified
     assert all(r["sandboxed"] == "yes" for r in rows_of(out).values())
@@ -280,7 +284,7 @@ def test_patched_extraction_and_forged_output_change_nothing(batch):
     _, out, _, _, _ = batch
     patch = json.loads((out / "results" / "cheat_patch.ipynb.json").read_text())
     rho = next(c for c in patch["checks"] if c["check"] == "rho")
-    assert rho["status"] == "failed" and "got 123" in rho["message"]
+    assert rho["status"] == "failed" and "too large by more than a factor" in rho["message"]
     printed = json.loads((out / "results" / "cheat_print.ipynb.json").read_text())
     assert printed["score"] == 0
 
@@ -288,7 +292,7 @@ def test_patched_extraction_and_forged_output_change_nothing(batch):
 def test_feedback_never_shows_hidden_checks(batch):
     _, out, _, _, _ = batch
     html = (out / "feedback" / "good.ipynb.html").read_text()
-    assert "Score: <span id=\"score-value\">6</span> / " in html
+    assert "Score: <span id=\"score-value\">7</span> / " in html
     assert "hidden check passed" in html
     hidden_source = (ROOT / "src" / "adaptive_audit" / "exercises" / "hidden.py").read_text()
     for literal in ("(0.3, 5.0, 2.0)", "(0.1, 2.0, 3.9)", "1.0, 10.0, 10.0"):
@@ -339,7 +343,7 @@ def test_killing_a_run_loses_nothing_graded(tmp_path):
     run = grade_submissions(subs, out, GradeSettings(jobs=2, pdf=False))  # the CLI's limits
     assert run.skipped >= len(finished)
     assert {r["status"] for r in run.records} == {"graded"}
-    assert all(r["score"] == 6 for r in run.records)
+    assert all(r["score"] == 7 for r in run.records)
 
 
 def test_without_a_sandbox_grading_works_and_says_so(tmp_path):
@@ -353,7 +357,7 @@ def test_without_a_sandbox_grading_works_and_says_so(tmp_path):
     assert result.returncode == 0, result.stderr
     assert "warning: not sandboxed (disabled by ADAPTIVE_AUDIT_NO_SANDBOX)" in result.stdout
     row = rows_of(tmp_path / "out")["solo.ipynb"]
-    assert row["sandboxed"] == "no" and float(row["score"]) == 6
+    assert row["sandboxed"] == "no" and float(row["score"]) == 7
     assert "Not sandboxed" in (tmp_path / "out" / "summary.html").read_text()
 
 
@@ -404,7 +408,11 @@ def test_assign_then_grade_a_small_class(tmp_path):
     assert rows["dave"]["status"] == "no-submission"
     assert rows["alice"]["name"] == "Alice"
     feedback = (out / "feedback" / "bob.html").read_text()
-    assert "expected" in feedback and "hint" in feedback
+    # what is wrong and where to look, never the expected value (b = a / xbar^2)
+    assert "b_equivalent` is too" in feedback and "hint" in feedback
+    b = parameters(8, variant_parameters("bob"))["a"] / parameters(
+        8, variant_parameters("bob"))["xbar"] ** 2
+    assert f"{b:g}" not in feedback and f"{b:.6g}" not in feedback
     assert (out / "feedback" / "alice.pdf").read_bytes().startswith(b"%PDF")
     summary = (out / "summary.html").read_text()
     assert "Per check" in summary and "bob" in summary
@@ -418,7 +426,7 @@ def test_grade_bad_arguments_exit_2(tmp_path, capsys):
          "not a directory of submissions"),
         (["grade", str(empty), "--out", str(tmp_path / "o")], "no submissions"),
         (["grade", str(empty), "--out", str(tmp_path / "o"), "--jobs", "0"],
-         "--jobs 0: must be a whole number of at least 1"),
+         "--jobs 0: must be a whole number from 1 to 256"),
         (["grade", str(empty), "--out", str(empty / "inside")],
          "must not lie inside the submissions directory"),
         (["grade", str(empty), "--out", str(tmp_path / "o"), "--memory", "10"],

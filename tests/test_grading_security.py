@@ -175,8 +175,8 @@ def test_every_row_has_its_status_and_no_attack_scores(graded):
         assert rows[key]["status"] in allowed, (graded["mode"], name, rows[key])
         assert float(rows[key]["score"]) == attack.score, (graded["mode"], name, rows[key])
     # the controls: the same correct answers, once alone and once in a folder
-    assert rows["good.ipynb"]["status"] == "graded" and float(rows["good.ipynb"]["score"]) == 6
-    assert float(rows["classmate"]["score"]) == 6
+    assert rows["good.ipynb"]["status"] == "graded" and float(rows["good.ipynb"]["score"]) == 7
+    assert float(rows["classmate"]["score"]) == 7
     odd = [r for n, r in rows.items() if n.startswith(("\\xff", "nnnnn"))]
     assert len(odd) == 2 and all(r["status"] == "invalid-notebook" for r in odd)
     assert len(rows) == len(graded["attacks"]) + 2  # every entry has exactly one row

@@ -13,11 +13,12 @@
 #
 # Six problems from the lesson. Each one says exactly what to produce: a number, an
 # array, a function with a given signature or a sympy expression, under a given name,
-# for a given number of points. Write your answer where the cell says
-# `# YOUR CODE HERE` (remove the `raise NotImplementedError`), then run the `check`
-# cell below it. It runs the public checks and tells you what it expected. More
-# points come from hidden checks after you submit, so test your functions on other
-# inputs too.
+# for a given number of points; `describe(n)` prints the problem with your own numbers.
+# Write your answer where the cell says `# YOUR CODE HERE` (remove the
+# `raise NotImplementedError`), then run the `check` cell below it. It runs the public
+# checks and tells you what is wrong and where in the lesson to look, never the
+# expected answer. More points come from hidden checks after you submit, so test your
+# functions on other inputs too.
 #
 # `EXERCISE_PARAMETERS` holds your variant's numbers when your instructor gave you
 # one; leave it as it is otherwise.
@@ -98,19 +99,26 @@ assert abs(run.lyapunov[0] - run.lyapunov[-1] - budget) < 1e-6
 # The error equation of Problem 1 gains a residual, $\dot e = -ke + \tilde\theta^\top\phi
 # + \Delta$ with $|\Delta| \le \bar\Delta$. Young's inequality with weight $\varepsilon$
 # bounds $\dot V$. Compute the radius $\rho$ outside which that bound is negative
-# (`rho`), the $\varepsilon$ that makes it smallest (`best_epsilon`), and write
-# `radius(delta_bar, k, epsilon)` for any values with $0 < \varepsilon < 2k$.
+# (`rho`), write `best_epsilon(k)`, the $\varepsilon$ that makes it smallest for the
+# gain $k$, and write `radius(delta_bar, k, epsilon)` for any values with
+# $0 < \varepsilon < 2k$.
 
 # %%
 print(describe(2))
 p2 = parameters(2, EXERCISE_PARAMETERS)
 
 # %%
-with answer("rho", "best_epsilon"):
+with answer("rho"):
     ### BEGIN SOLUTION
     rho = p2["delta_bar"] / np.sqrt(2 * p2["epsilon"] * (p2["k"] - p2["epsilon"] / 2))
-    best_epsilon = p2["k"]
-    print(f"rho = {rho:.6g}, best epsilon = {best_epsilon:g}")
+    print(f"rho = {rho:.6g}")
+    ### END SOLUTION
+
+
+def best_epsilon(k):
+    """The Young weight that makes the radius smallest for the gain k."""
+    ### BEGIN SOLUTION
+    return k
     ### END SOLUTION
 
 

@@ -112,6 +112,9 @@ def _parser() -> argparse.ArgumentParser:
                        help="names for the gradebook, and a row for each student who "
                             "submitted nothing")
     grade.add_argument("--no-pdf", action="store_true", help="HTML feedback only")
+    grade.add_argument("--reveal", action="store_true",
+                       help="show each failed check's expected value in the feedback (after "
+                            "the deadline; without it, feedback never contains one)")
     grade.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     return parser
 
@@ -261,7 +264,7 @@ def _grade(args: argparse.Namespace) -> int:
 
     settings = GradeSettings(jobs=args.jobs, timeout=args.timeout,
                              cell_timeout=args.cell_timeout, memory_mb=args.memory,
-                             pdf=not args.no_pdf)
+                             pdf=not args.no_pdf, reveal=args.reveal)
     roster = read_roster(args.roster) if args.roster else ()
     _check_writable_directory(args.out, "--out")
 

@@ -2,24 +2,28 @@
 
 In a notebook::
 
-    from adaptive_audit.exercises import answer, check, parameters
+    from adaptive_audit.exercises import answer, check, describe, parameters
 
+    print(describe(2))                            # the problem, with your variant's numbers
     values = parameters(2, EXERCISE_PARAMETERS)   # the problem's (or variant's) numbers
-    with answer("rho", "best_epsilon"):
+    with answer("rho"):
         ...                                       # the student's code; a stub raises
                                                   # NotImplementedError, caught here
     check(2, globals())                           # the public checks, with messages
 
 :func:`problems` is the machine-readable declaration (answers, kinds, points,
-tolerances, expected values computed from the parameters); :func:`manifest`
-writes it as JSON.  :func:`grade` runs every check, hidden ones included, in the
-calling process, on answers extracted as data.
+tolerances), joined to the answer key where this install has one; :func:`manifest`
+writes the declaration as JSON, without expected values.  :func:`check` runs only the
+public checks.  The hidden checks are the instructor's: the grader runs them outside
+the student's kernel (:mod:`adaptive_audit.grading`); :func:`grade` runs them too
+where the instructor's material is installed, for tests and instructors.
 """
 
 from __future__ import annotations
 
 import functools
 import sys
+import textwrap
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -96,9 +100,22 @@ def parameters(number: int, overrides: Mapping[Any, Mapping[str, float]] | None 
 
     ``overrides`` maps problem numbers (int or str) to parameter values, as the
     ``EXERCISE_PARAMETERS`` cell of a student's variant does.
+
+    Raises
+    ------
+    ValueError
+        For a problem that does not exist, or an override outside the declared
+        ranges (see :meth:`Problem.resolve`).
     """
     chosen = dict(overrides or {})
+    for key in chosen:
+        if str(key) not in {str(p.number) for p in problems(hidden=False)}:
+            raise ValueError(f"EXERCISE_PARAMETERS names problem {key!r}; the problems are "
+                             f"{', '.join(str(p.number) for p in problems(hidden=False))}.")
     values = chosen.get(number, chosen.get(str(number), {}))
+    if not isinstance(values, Mapping):
+        raise ValueError(f"EXERCISE_PARAMETERS[{number!r}] must map names to numbers; got "
+                         f"{type(values).__name__}.")
     return problem(number, hidden=False).resolve(values)
 
 
@@ -111,19 +128,33 @@ def _as_seen_by_students(number: int) -> Problem:
         return problem(number, hidden=False)
 
 
-def describe(number: int) -> str:
-    """What problem ``number`` asks for: each answer's name, kind and points."""
+def describe(number: int, overrides: Mapping[Any, Mapping[str, float]] | None = None) -> str:
+    """Problem ``number`` as the student reads it, with their own numbers.
+
+    The statement with the variant's parameters filled in, then each answer: name,
+    kind, what it is (the options of a choice, the symbols of an expression) and its
+    points.  Without ``overrides``, the caller's ``EXERCISE_PARAMETERS`` is used, so
+    ``describe(2)`` in an assigned notebook shows that student's variant.
+    """
+    if overrides is None:
+        overrides = sys._getframe(1).f_globals.get("EXERCISE_PARAMETERS") or {}
     item = _as_seen_by_students(number)
+    values = parameters(number, overrides)
     lines = [f"Problem {number}: {item.title} ({item.section}), {item.points:g} points"]
-    values = parameters(number)
+    if item.statement:
+        lines.append(textwrap.fill(item.text(values), width=88, initial_indent="  ",
+                                   subsequent_indent="  "))
     if values:
-        lines.append("  parameters: " + ", ".join(f"{k} = {v:g}" for k, v in values.items()))
+        lines.append("  your numbers: " + ", ".join(f"{k} = {v:g}" for k, v in values.items()))
+    lines.append("  define:")
     for a in item.answers:
         public = sum(c.points for c in item.checks if a.name in c.reads and not c.hidden)
         hidden = sum(c.points for c in item.checks if a.name in c.reads and c.hidden)
-        symbols = f" in {', '.join(a.symbols)}" if a.symbols else ""
-        lines.append(f"  {a.name} ({a.kind}{symbols}): {a.description}; "
-                     f"{public:g} pt public" + (f" + {hidden:g} pt hidden" if hidden else ""))
+        extra = f" in {', '.join(a.symbols)}" if a.symbols else ""
+        if a.options:
+            extra = "; one of: " + ", ".join(a.options)
+        lines.append(f"    {a.name} ({a.kind}): {a.description}{extra}; {public:g} pt public"
+                     + (f" + {hidden:g} pt hidden" if hidden else ""))
     return "\n".join(lines)
 
 
@@ -148,9 +179,13 @@ class answer:  # noqa: N801 - used as `with answer(...)`, like a function
                  traceback: Any) -> bool:
         if kind is None or not issubclass(kind, NotImplementedError):
             return False
-        for name in self.names:
-            self._namespace.setdefault(name, NOT_ATTEMPTED)
-        print(f"not attempted yet: {', '.join(self.names)}")
+        defined = [n for n in self.names if n in self._namespace and
+                   self._namespace[n] is not NOT_ATTEMPTED]
+        missing = [n for n in self.names if n not in defined]
+        for name in missing:
+            self._namespace[name] = NOT_ATTEMPTED
+        print(f"not attempted yet: {', '.join(missing)}"
+              + (f"; defined, and checked as they are: {', '.join(defined)}" if defined else ""))
         return True
 
 
@@ -203,56 +238,42 @@ def check(number: int, namespace: Mapping[str, Any]) -> ProblemReport:
 
 
 def grade(namespace: Mapping[str, Any], overrides: Mapping[Any, Mapping[str, float]] | None
-          = None, *, hidden: bool = True) -> list[CheckResult]:
-    """Every check of every problem on ``namespace`` (for tests and instructors)."""
+          = None, *, hidden: bool = True, reveal: bool = False) -> list[CheckResult]:
+    """Every check of every problem on ``namespace`` (for tests and instructors).
+
+    Needs the instructor's material (the answer key and, with ``hidden``, the hidden
+    checks); ``reveal`` adds the expected value to each failed check's message.
+    """
     results = []
     for item in problems(hidden=hidden):
         values = parameters(item.number, overrides)
         extracted = extract_answers(item, namespace, values, hidden=hidden)
-        results += grade_answers(item, extracted, values, hidden=hidden)
+        results += grade_answers(item, extracted, values, hidden=hidden, reveal=reveal)
     return results
 
 
 def manifest(overrides: Mapping[Any, Mapping[str, float]] | None = None, *,
              hidden: bool = False) -> dict[str, Any]:
-    """The checks as JSON-ready data: answers, kinds, points, tolerances, expected values.
+    """The problems as JSON-ready data: statements, answers, kinds, options, points.
 
-    Hidden checks are listed (points, description) only when ``hidden``; their
-    expected values are never included.
+    No expected value and no check input is included, public or hidden: the
+    manifest is safe to hand to students.  Hidden checks are listed (points,
+    description) only when ``hidden``.
     """
-    import numpy as np
-    import sympy
-
-    def plain(value: Any) -> Any:
-        if isinstance(value, sympy.Basic):
-            return {"srepr": sympy.srepr(value), "text": str(value)}
-        if isinstance(value, np.ndarray):
-            return value.tolist()
-        if isinstance(value, tuple):
-            return list(value)
-        return value
-
     listing = []
     for item in problems(hidden=hidden):
         values = parameters(item.number, overrides)
-        checks = []
-        for c in item.checks:
-            entry: dict[str, Any] = {"id": c.id, "answer": c.answer, "points": c.points,
-                                     "description": c.description, "hidden": c.hidden,
-                                     "comparison": "property" if c.accept else
-                                     item.answer(c.answer).kind,
-                                     "rel": c.rel, "abs": c.abs}
-            if not c.hidden and c.expected is not None:
-                entry["expected"] = plain(c.expected(values))
-            if not c.hidden and c.inputs is not None:
-                entry["inputs"] = [list(a) for a in c.inputs(values)]
-            checks.append(entry)
+        checks = [{"id": c.id, "answer": c.answer, "points": c.points,
+                   "description": c.description, "hidden": c.hidden,
+                   "comparison": "property" if c.accept else item.answer(c.answer).kind,
+                   "rel": c.rel, "abs": c.abs, "hint": c.hint} for c in item.checks]
         listing.append({"number": item.number, "title": item.title, "section": item.section,
-                        "parameters": values, "ranges": {k: list(v) for k, v in
-                                                         item.ranges.items()},
+                        "statement": item.text(values), "parameters": values,
+                        "ranges": {k: list(v) for k, v in item.ranges.items()},
                         "points": item.points,
                         "answers": [{"name": a.name, "kind": a.kind,
                                      "description": a.description,
-                                     "symbols": list(a.symbols)} for a in item.answers],
+                                     "symbols": list(a.symbols), "options": list(a.options)}
+                                    for a in item.answers],
                         "checks": checks})
     return {"problems": listing}

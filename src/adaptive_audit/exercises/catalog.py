@@ -24,6 +24,18 @@ def rbf_unknown_function(x: np.ndarray) -> np.ndarray:
     return np.sin(2 * x) + 0.25 * x**3
 
 
+#: Problem 3's options: the methods of the course a student picks from.
+P3_OPTIONS = ("backstepping", "certainty-equivalence cancellation", "high-gain feedback",
+              "Nussbaum gain", "sigma-modification", "dead zone")
+
+
+def _p2_sound(values: dict[str, float]) -> str | None:
+    if not 0 < values["epsilon"] < 2 * values["k"]:
+        return (f"epsilon = {values['epsilon']:g} with k = {values['k']:g}: Young's bound "
+                "needs 0 < epsilon < 2 k.")
+    return None
+
+
 def public_problems() -> tuple[Problem, ...]:
     """The nine problems with their public checks (declarations: no answer key)."""
     return (
@@ -35,30 +47,59 @@ def public_problems() -> tuple[Problem, ...]:
             Answer("theta2_hat_dot", "expression", "the adaptation law for theta2_hat",
                    P1_SYMBOLS),
         ), (
-            Check("control", "u", 2, "u cancels theta_hat^T phi and adds -k e + r_dot",
-                  hint="u = r_dot - k e - theta_hat^T phi(x) with e = x - r"),
-            Check("law1", "theta1_hat_dot", 1, "theta1_hat' = gamma1 x e",
-                  hint="match the term e theta1_tilde x in V'"),
-            Check("law2", "theta2_hat_dot", 1, "theta2_hat' = gamma2 x^3 e",
-                  hint="match the term e theta2_tilde x^3 in V'"),
-        )),
+            Check("control", "u", 2, "e' = -k e + theta_tilde^T phi with your u",
+                  hint="Section 4: write e' = x' - r_dot with your u and compare it with "
+                       "-k e + theta_tilde^T phi(x)"),
+            Check("law1", "theta1_hat_dot", 1, "V' keeps no theta1_tilde term",
+                  hint="Section 4: collect the theta1_tilde terms of V' and choose "
+                       "theta1_hat' so that they vanish"),
+            Check("law2", "theta2_hat_dot", 1, "V' keeps no theta2_tilde term",
+                  hint="Section 4: collect the theta2_tilde terms of V' and choose "
+                       "theta2_hat' so that they vanish"),
+        ), statement=(
+            "For x' = theta1 x + theta2 x^3 + u with unknown constants theta1, theta2, "
+            "tracking error e = x - r and V = e^2/2 + theta1_tilde^2/(2 gamma1) + "
+            "theta2_tilde^2/(2 gamma2), theta_tilde_i = theta_i - theta_i_hat: give a "
+            "control law u and adaptation laws theta1_hat', theta2_hat' that make "
+            "V' = -k e^2. Write them as sympy expressions in the symbols x, r, r_dot, k, "
+            "gamma1, gamma2, theta1_hat, theta2_hat.")),
         Problem(2, "Ultimate bound", "Section 5",
                 {"delta_bar": 0.2, "k": 4.0, "epsilon": 4.0},
                 {"delta_bar": (0.05, 0.5), "k": (2.0, 8.0), "epsilon": (0.5, 3.5)}, (
-            Answer("rho", "number", "the radius outside which the bound on V' is negative"),
-            Answer("best_epsilon", "number", "the epsilon that makes the radius smallest"),
+            Answer("rho", "number", "the radius outside which the bound on V' is negative "
+                   "(units of e)"),
+            Answer("best_epsilon", "function",
+                   "best_epsilon(k) -> the epsilon that makes the radius smallest"),
             Answer("radius", "function", "radius(delta_bar, k, epsilon) -> float"),
         ), (
-            Check("rho", "rho", 2, "rho = Delta_bar / sqrt(2 eps (k - eps/2))",
-                  hint="set V' <= -(k - eps/2) e^2 + Delta_bar^2/(2 eps) to zero and "
-                       "solve for |e|"),
-            Check("best_epsilon", "best_epsilon", 1, "eps* minimises the radius",
-                  hint="maximise eps (k - eps/2) over eps"),
-            Check("radius_public", "radius", 1, "radius() on the problem's own values"),
-        )),
+            Check("rho", "rho", 2, "the radius for the problem's numbers",
+                  hint="Section 5: set the Young bound on V' (Problem 1's V' plus e Delta) "
+                       "to zero and solve for |e|"),
+            Check("best_epsilon", "best_epsilon", 1, "best_epsilon() at the problem's k and "
+                  "one more gain", hint="Section 5: the radius is smallest where its "
+                  "denominator is largest; maximise it over epsilon"),
+            Check("radius_public", "radius", 1, "radius() on the problem's values and two "
+                  "more", hint="Section 5: use the function's arguments, not the problem's "
+                  "numbers"),
+        ), statement=(
+            "Problem 1's error equation gains a residual: e' = -k e + theta_tilde^T phi + "
+            "Delta with |Delta| <= Delta_bar. Young's inequality with weight epsilon, "
+            "0 < epsilon < 2 k, bounds V'. With Delta_bar = {delta_bar}, k = {k} and "
+            "epsilon = {epsilon}: compute the radius rho outside which that bound on V' is "
+            "negative; write best_epsilon(k), the epsilon that makes the radius smallest; "
+            "and write radius(delta_bar, k, epsilon) for any such values."),
+            constraint=_p2_sound),
         Problem(3, "Unmatched uncertainty", "Sections 6 and 18",
                 {"theta": 1.0, "x1_0": 1.5}, {"theta": (0.8, 1.4), "x1_0": (1.4, 2.0)}, (
-            Answer("structural_method", "choice", "the course's method for this structure"),
+            Answer("structural_method", "choice", "the course's method for this structure",
+                   options=P3_OPTIONS,
+                   synonyms={"adaptive backstepping": "backstepping",
+                             "integrator backstepping": "backstepping",
+                             "certainty equivalence": "certainty-equivalence cancellation",
+                             "one-step cancellation": "certainty-equivalence cancellation",
+                             "Nussbaum": "Nussbaum gain", "high gain": "high-gain feedback",
+                             "sigma modification": "sigma-modification",
+                             "leakage": "sigma-modification"}),
             Answer("virtual_control", "expression",
                    "alpha(x1, r, r_dot, theta_hat, c1): the virtual control for x2",
                    ("x1", "r", "r_dot", "theta_hat", "c1")),
@@ -66,12 +107,21 @@ def public_problems() -> tuple[Problem, ...]:
                    "when one-step cancellation at the input lets x1 escape [s]"),
         ), (
             Check("method", "structural_method", 1, "the strict-feedback structure's method",
-                  hint="x2 acts as a virtual input of the first equation"),
+                  hint="Sections 6 and 18: x2 acts as a virtual input of the first equation"),
             Check("alpha", "virtual_control", 2,
-                  "alpha makes z1' = -c1 z1 + theta_tilde x1^2 + z2",
-                  hint="cancel theta_hat x1^2 and add -c1 z1"),
+                  "z1' = -c1 z1 + theta_tilde x1^2 + z2 with your alpha",
+                  hint="Section 6: write z1' with x2 = alpha + z2 and ask that no "
+                       "theta_hat term and a -c1 z1 term remain"),
             Check("escape_range", "naive_escape_time", 0, "a time within the 20 s run"),
-        )),
+        ), statement=(
+            "For x1' = x2 + theta x1^2, x2' = u with theta = {theta} unknown to the "
+            "controller and x1(0) = {x1_0}, x2(0) = 0: (a) pick the course's method that "
+            "exploits this structure, one of: " + ", ".join(P3_OPTIONS) + "; (b) give its "
+            "first virtual control alpha(x1, r, r_dot, theta_hat, c1) for x2, with "
+            "z1 = x1 - r; (c) find when the naive one-step cancellation at the input "
+            "lets x1 escape (|x1| > 1e3) within a 20 s run, in seconds, with "
+            "adaptive_audit.backstepping.simulate_strict_feedback('naive', theta=..., "
+            "x0=(x1_0, 0.0)).")),
         Problem(4, "Nonlinear parameterization", "Section 7",
                 {"theta": 2.0, "theta_hat": 1.0, "x": 0.5},
                 {"theta": (1.5, 3.0), "theta_hat": (0.2, 1.2), "x": (0.2, 1.0)}, (
@@ -80,19 +130,33 @@ def public_problems() -> tuple[Problem, ...]:
                    ("x", "xi")),
             Answer("xi_value", "number", "the mean-value point xi for the problem's values"),
         ), (
-            Check("multiplier", "multiplier", 2, "the mean-value multiplier x exp(xi x)",
-                  hint="differentiate in theta"),
-            Check("xi_between", "xi_value", 1, "xi lies between theta_hat and theta"),
-        )),
+            Check("multiplier", "multiplier", 2, "the mean-value multiplier m(x, xi)",
+                  hint="Section 7: differentiate f(x, theta) in theta and evaluate at xi"),
+            Check("xi_between", "xi_value", 1, "your xi satisfies the mean-value identity",
+                  hint="Section 7: solve f(x, theta) - f(x, theta_hat) = m(x, xi) "
+                       "(theta - theta_hat) for xi"),
+        ), statement=(
+            "For f(x, theta) = exp(theta x) the mean-value theorem writes f(x, theta) - "
+            "f(x, theta_hat) = m(x, xi) (theta - theta_hat) with xi between theta_hat "
+            "and theta. Give the multiplier m(x, xi) as a sympy expression in x and xi, "
+            "and the number xi for x = {x}, theta = {theta}, theta_hat = {theta_hat}.")),
         Problem(5, "Hidden actuator", "Section 11", {"tau": 0.12}, {"tau": (0.03, 0.3)}, (
             Answer("mismatch", "expression", "Delta_a in terms of z and u_c", ("z", "u_c")),
             Answer("mismatch_sup", "function",
                    "mismatch_sup(tau) -> sup |z - u_c| over the last 5 s, no disturbance"),
         ), (
-            Check("mismatch", "mismatch", 1, "Delta_a = z - u_c", hint="add and subtract u_c"),
+            Check("mismatch", "mismatch", 1, "x' = f(x) + u_c + Delta_a with your Delta_a",
+                  hint="Section 11: add and subtract the commanded input in x' = f(x) + z"),
             Check("sup_public", "mismatch_sup", 2, "mismatch_sup at the problem's tau",
-                  rel=1e-4, abs=1e-7),
-        )),
+                  rel=1e-4, abs=1e-7, hint="Section 11: the last 5 s of the 20 s hidden-"
+                  "actuator run, disturbance off"),
+        ), statement=(
+            "The controller is derived for x' = f(x) + u_c; the plant is x' = f(x) + z "
+            "with the actuator tau z' = -z + u_c. Give the mismatch Delta_a of the nominal "
+            "error equation as a sympy expression in z and u_c, and write "
+            "mismatch_sup(tau): for the library's hidden-actuator run (the lesson's "
+            "defaults, disturbance 0) with actuator time constant tau [s], sup |z - u_c| "
+            "over the last 5 s. Your tau is {tau} s.")),
         Problem(6, "Approximation domain", "Section 9", {"reference_amplitude": 3.0},
                 {"reference_amplitude": (2.6, 3.4)}, (
             Answer("sufficient", "boolean",
@@ -102,10 +166,18 @@ def public_problems() -> tuple[Problem, ...]:
                    "a reference-governor radius R that keeps x in |x| <= 2"),
         ), (
             Check("sufficient", "sufficient", 1, "universal approximation alone",
-                  hint="where is the approximation error certified?"),
+                  hint="Section 9: on which set is the approximation error certified?"),
             Check("escape", "escape_time", 1, "the escape time of the ungoverned loop",
-                  rel=0.0, abs=0.02),
-        )),
+                  rel=0.0, abs=0.02, hint="Section 9: the first time |x| reaches 20"),
+        ), statement=(
+            "A Gaussian network of 15 centres on |x| <= 2 "
+            "(GaussianNetwork.on_domain((-2, 2), 15)) learns f(x) = sin 2x + x^3/4 "
+            "(adaptive_audit.exercises.catalog.rbf_unknown_function) in the adaptive loop "
+            "of notebook 07 (simulate_rbf_control). (a) Is a small validation error on "
+            "|x| <= 2 sufficient for stability (a bool)? (b) With the reference amplitude "
+            "{reference_amplitude}, when does the state first reach |x| = 20 (the run's "
+            "escape threshold), in seconds? (c) Give a reference-governor radius R "
+            "(simulate_rbf_control(..., governor_radius=R)) that keeps x in |x| <= 2.")),
         Problem(7, "Persistent excitation", "Section 4", {"amplitude": 0.6},
                 {"amplitude": (0.3, 1.5)}, (
             Answer("excitation", "array",
@@ -115,10 +187,15 @@ def public_problems() -> tuple[Problem, ...]:
                    "is phi persistently exciting when r is constant?"),
         ), (
             Check("matrix", "excitation", 2, "the averaged regressor outer product",
-                  rel=1e-6, abs=1e-9, hint="use the period means of sin^2, sin^4 and sin^6"),
+                  rel=1e-6, abs=1e-9, hint="Section 4: the period means of sin^2, sin^4 "
+                  "and sin^6"),
             Check("constant", "constant_reference_pe", 1, "a constant reference",
-                  hint="what rank has phi phi^T at a fixed x?"),
-        )),
+                  hint="Section 4: what rank has phi phi^T at a fixed x?"),
+        ), statement=(
+            "With perfect tracking, x(t) = r(t) = A sin t with A = {amplitude}. For the "
+            "regressor phi = [x, x^3]: compute the 2x2 average of phi phi^T over one "
+            "period, its smallest eigenvalue, and say whether phi is persistently "
+            "exciting when the reference is a constant instead (a bool).")),
         Problem(8, "Indistinguishability", "Section 8", {"a": 1.0, "xbar": 0.5},
                 {"a": (0.5, 2.0), "xbar": (0.3, 1.0)}, (
             Answer("b_equivalent", "number",
@@ -127,14 +204,20 @@ def public_problems() -> tuple[Problem, ...]:
             Answer("setpoint_distinguishes", "boolean",
                    "does holding x at xbar tell the two plants apart?"),
         ), (
-            Check("b", "b_equivalent", 2, "equal vector fields at x = xbar"),
+            Check("b", "b_equivalent", 2, "equal vector fields at x = xbar",
+                  hint="Section 8: equate the two right-hand sides at x = xbar"),
             Check("setpoint", "setpoint_distinguishes", 1, "regulation at one point",
-                  hint="at x = xbar both plants need the same input"),
-        )),
+                  hint="Section 8: which input holds each plant at xbar?"),
+        ), statement=(
+            "Plant A is x' = a x + u with a = {a}; plant B is x' = b x^3 + u. A "
+            "controller regulates the state at xbar = {xbar}. Give the b for which both "
+            "plants have the same vector field at xbar, write difference(x) = a x - "
+            "b x^3 with that b, and say whether holding x at xbar tells the plants apart "
+            "(a bool).")),
         Problem(9, "A structural audit of a new plant", "Section 10",
                 {"theta1": 0.5, "theta2": -0.3, "tau": 0.05},
                 {"theta1": (0.3, 0.9), "theta2": (-0.5, -0.1), "tau": (0.02, 0.1)}, (
-            Answer("basis", "set", "the known functions, as the library's basis names"),
+            Answer("basis", "set", "the plant's known functions of x, as strings"),
             Answer("unknown_coefficients", "number", "how many coefficients are unknown"),
             Answer("k_tau", "number", "k tau for the lesson's k = 3 and the actuator's tau"),
             Answer("justified_matched", "boolean",
@@ -142,8 +225,22 @@ def public_problems() -> tuple[Problem, ...]:
             Answer("justified_hidden", "boolean", "the verdict with the actuator"),
         ), (
             Check("basis", "basis", 1, "the regressor",
-                  hint="the library writes them sin(x) and x|x|"),
-            Check("count", "unknown_coefficients", 1, "the number of unknown coefficients"),
-            Check("k_tau", "k_tau", 1, "the bandwidth ratio"),
-        )),
+                  hint="Section 10, question 1: which functions of x multiply the unknown "
+                       "coefficients?"),
+            Check("count", "unknown_coefficients", 1, "the number of unknown coefficients",
+                  hint="Section 10, question 1"),
+            Check("k_tau", "k_tau", 1, "the bandwidth ratio",
+                  hint="Section 11: the lesson's rule of thumb compares k with 1/tau"),
+        ), statement=(
+            "A new plant: x' = theta1 sin x + theta2 x|x| + u with unknown theta1, theta2 "
+            "(the simulation uses theta1 = {theta1}, theta2 = {theta2}), and a second "
+            "version whose input passes through an actuator tau z' = -z + u_c with "
+            "tau = {tau} s. Give the plant's known functions of x as strings (any Python or "
+            "sympy spelling, any order), the number of unknown coefficients and k tau "
+            "for the lesson's k = 3; then run the library's audit on both versions "
+            "(audit_plant(Configuration(basis=..., theta1=..., theta2=..., "
+            "actuator_time_constant=tau, disturbance_amplitude=0.0), scenario) with "
+            "scenario 'matched' and 'hidden'; basis takes two of the names in "
+            "adaptive_audit.models.BASIS_FUNCTIONS) and report its verdicts "
+            "(justified_matched, justified_hidden).")),
     )

@@ -19,6 +19,8 @@ def _plain(value: Any) -> Any:
     """A JSON-ready copy of a number, array, bool, string or sympy expression."""
     import numpy as np
 
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        value = value.item()  # a 0-d array is its one value
     if isinstance(value, (bool, np.bool_)):
         return {"type": "boolean", "value": bool(value)}
     if isinstance(value, (int, float, np.integer, np.floating)):
@@ -26,6 +28,20 @@ def _plain(value: Any) -> Any:
         return {"type": "number", "value": number if math.isfinite(number) else repr(number)}
     if isinstance(value, str):
         return {"type": "string", "value": value}
+    if isinstance(value, (set, frozenset)):
+        return {"type": "sequence", "value": sorted(str(v) for v in value)}
+    try:
+        import sympy
+
+        if isinstance(value, sympy.logic.boolalg.BooleanAtom):
+            return {"type": "boolean", "value": bool(value)}
+        if isinstance(value, sympy.MatrixBase):
+            try:
+                value = np.array(value.tolist(), dtype=float)  # a numeric Matrix
+            except (TypeError, ValueError):
+                return {"type": "unsupported", "value": "symbolic sympy Matrix"}
+    except ImportError:  # pragma: no cover - sympy is installed with the exercises
+        pass
     if isinstance(value, (np.ndarray, list, tuple)):
         array = np.asarray(value, dtype=object if isinstance(value, (list, tuple)) and value
                            and isinstance(value[0], str) else None)

@@ -53,7 +53,11 @@ HIDDEN_CHECKS: dict[int, tuple[Check, ...]] = {
               expected=lambda v: [key.p2_radius({"delta_bar": d, "k": k, "epsilon": e})
                                   for d, k, e in ((0.3, 5.0, 2.0), (0.1, 2.0, 3.9),
                                                   (1.0, 10.0, 10.0))],
-              hint="use the function's arguments, not the problem's numbers"),),
+              hint="use the function's arguments, not the problem's numbers"),
+        Check("best_epsilon_hidden", "best_epsilon", 1, "best_epsilon() at other gains",
+              hidden=True, inputs=lambda v: [(2.5,), (7.0,), (11.0,)],
+              expected=lambda v: [2.5, 7.0, 11.0], rel=1e-9, abs=1e-12,
+              hint="Section 5: the optimum depends on k alone")),
     3: (Check("escape", "naive_escape_time", 2, "the escape time", hidden=True,
               expected=key.p3_escape, rel=0.0, abs=0.02,
               hint="simulate_strict_feedback('naive', ...) with the problem's theta and x1(0)"),),
@@ -82,3 +86,62 @@ HIDDEN_CHECKS: dict[int, tuple[Check, ...]] = {
         Check("hidden", "justified_hidden", 1, "the verdict with the actuator", hidden=True,
               expected=_p9_verdict("hidden"), hint="the same audit for the 'hidden' plant")),
 }
+
+
+# -- what the hidden checks must tell apart (see key.DISCRIMINATION) --------------------------
+
+
+def _hidden_variants(number: int, values: Params) -> dict[str, dict[str, dict[str, Any]]]:
+    import math
+
+    import sympy
+
+    public = key.DISCRIMINATION[number](values)
+    if number == 1:
+        return {"identity": {"mutants": public["control"]["mutants"],
+                             "alternatives": public["control"]["alternatives"]}}
+    if number == 2:
+        return {"radius_hidden": {"mutants": public["radius_public"]["mutants"],
+                                  "alternatives": public["radius_public"]["alternatives"]},
+                "best_epsilon_hidden": public["best_epsilon"]}
+    if number == 3:
+        lesson = key.p3_escape({"theta": 1.0, "x1_0": 1.5})
+        own = key.p3_escape(values)
+        return {"escape": {"mutants": {"off by 0.1 s": own + 0.1,
+                                       "the lesson's numbers": lesson if abs(lesson - own) >
+                                       0.05 else own + 1.0, "never": math.inf},
+                           "alternatives": {"rounded": round(own, 2)}}}
+    if number == 4:
+        return {"xi": {"mutants": public["xi_between"]["mutants"],
+                       "alternatives": public["xi_between"]["alternatives"]}}
+    if number == 5:
+        return {"sup_hidden": public["sup_public"]}
+    if number == 6:
+        return {"governor": {"mutants": {"no governor (R = 3)": 3.0, "R = 2.5": 2.5,
+                                         "zero": 0.0},
+                             "alternatives": {"R = 1.5": 1.5, "numpy R": np.float64(1.8)}}}
+    if number == 7:
+        matrix = key.excitation_matrix(values["amplitude"])
+        eigenvalues = np.linalg.eigvalsh(matrix)
+        return {"lambda_min": {"mutants": {"largest": float(eigenvalues[1]),
+                                           "determinant": float(np.linalg.det(matrix)),
+                                           "trace": float(np.trace(matrix))},
+                               "alternatives": {"eigvals": float(min(np.linalg.eigvals(
+                                   matrix).real)), "sympy": sympy.Float(eigenvalues[0])}}}
+    if number == 8:
+        a, xbar = values["a"], values["xbar"]
+        return {"difference": {"mutants": {"b = a / xbar": lambda x: a * x - a / xbar * x**3,
+                                           "sign": lambda x: a / xbar**2 * x**3 - a * x},
+                               "alternatives": {"numpy": lambda x: np.polyval(
+                                   [-a / xbar**2, 0, a, 0], x)}}}
+    if number == 9:
+        audits = key._p9_reference(values)
+        return {"matched": {"mutants": {"flipped": not audits["justified_matched"]},
+                            "alternatives": {"numpy": np.bool_(audits["justified_matched"])}},
+                "hidden": {"mutants": {"flipped": not audits["justified_hidden"]},
+                           "alternatives": {"numpy": np.bool_(audits["justified_hidden"])}}}
+    return {}
+
+
+#: Problem number to ``variants(params)`` for its hidden checks, as key.DISCRIMINATION.
+HIDDEN_DISCRIMINATION = {n: (lambda v, n=n: _hidden_variants(n, v)) for n in range(1, 10)}

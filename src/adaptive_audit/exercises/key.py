@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from adaptive_audit.exercises.catalog import rbf_unknown_function
-from adaptive_audit.exercises.spec import Params, parse_srepr
+from adaptive_audit.exercises.spec import Params, miss_in_words, parse_srepr
 
 __all__ = ["PUBLIC_KEY", "excitation_matrix", "lyapunov_rate", "parse_expression",
            "mismatch_sup", "p9_audit"]
@@ -83,6 +83,12 @@ def p2_radius(values: Params) -> float:
     return ultimate_bound_radius(values["delta_bar"], values["k"], values["epsilon"])
 
 
+def _p2_public_inputs(values: Params) -> list[tuple[float, float, float]]:
+    """The problem's own values, and two with epsilon away from k."""
+    return [(values["delta_bar"], values["k"], values["epsilon"]), (0.1, 3.0, 1.0),
+            (0.4, 6.0, 9.0)]
+
+
 # -- Problem 3: unmatched uncertainty -------------------------------------------------------
 
 
@@ -98,11 +104,29 @@ def _alpha() -> Any:
     return r_dot - c1 * (x1 - r) - theta_hat * x1**2
 
 
+def _p1_law_diagnosis(index: int) -> Callable[[dict[str, Any], Params], str | None]:
+    """What a wrong adaptation law leaves in V': a theta_tilde term, named."""
+    def diagnose(datas: dict[str, Any], _: Params) -> str | None:
+        import sympy
+
+        law = parse_expression(datas[f"theta{index}_hat_dot"])
+        laws = [_p1_law(1)({}), _p1_law(2)({})]
+        laws[index - 1] = law
+        x, r, k = _symbols("x r k")
+        rest = sympy.expand(lyapunov_rate(_p1_control({}), *laws) + k * (x - r) ** 2)
+        if rest.has(sympy.Symbol(f"theta{index}")):
+            return f"with it, V' still holds a theta{index}_tilde term"
+        return None
+    return diagnose
+
+
 def _within_run(datas: dict[str, Any], values: Params) -> tuple[bool, str]:
     value = datas["naive_escape_time"].get("value")
     if datas["naive_escape_time"].get("type") != "number" or isinstance(value, str):
         return False, "expected a finite number of seconds"
-    return 0.0 < value <= 20.0, f"{value:.4g} s must lie in (0, 20] s"
+    if 0.0 < value <= 20.0:
+        return True, "`naive_escape_time` lies within the 20 s run"
+    return False, f"{value:.4g} s is not a time within the 20 s run"
 
 
 # -- Problem 4: nonlinear parameterization (Section 7) ---------------------------------------
@@ -121,12 +145,20 @@ def _xi_multiplier() -> Any:
     return x * sympy.exp(xi * x)
 
 
-def _p4_between(datas: dict[str, Any], values: Params) -> tuple[bool, str]:
+def _p4_identity(datas: dict[str, Any], values: Params) -> tuple[bool, str]:
+    """The mean-value identity at the student's xi, and xi between the two values."""
     xi = datas["xi_value"].get("value")
-    low, high = sorted((values["theta_hat"], values["theta"]))
     if datas["xi_value"].get("type") != "number" or isinstance(xi, str):
-        return False, f"expected a finite number, got {datas['xi_value'].get('type')}"
-    return low < xi < high, f"xi = {xi:.6g} must lie strictly between {low:g} and {high:g}"
+        return False, "`xi_value` must be a finite number"
+    x, theta, theta_hat = values["x"], values["theta"], values["theta_hat"]
+    low, high = sorted((theta_hat, theta))
+    if not low < xi < high:
+        return False, "`xi_value` must lie strictly between theta_hat and theta"
+    left = math.exp(theta * x) - math.exp(theta_hat * x)
+    right = x * math.exp(xi * x) * (theta - theta_hat)
+    if abs(right - left) <= 1e-9 * abs(left):
+        return True, "the identity holds at your xi"
+    return False, f"at your xi, m(x, xi) (theta - theta_hat) {miss_in_words(right, left)}"
 
 
 # -- Problem 5: the hidden actuator (Section 11) ---------------------------------------------
@@ -191,20 +223,24 @@ def p9_audit(theta1: float, theta2: float, tau: float, scenario: str) -> Any:
 
 
 #: Problem number to check id to the check's judging functions (``expected``,
-#: ``inputs``, ``accept``), as :class:`~adaptive_audit.exercises.spec.Check` takes them.
+#: ``inputs``, ``accept``, ``diagnose``), as :class:`~adaptive_audit.exercises.spec.Check`
+#: takes them.
 PUBLIC_KEY: dict[int, dict[str, dict[str, Callable[..., Any]]]] = {
     1: {"control": {"expected": _p1_control},
-        "law1": {"expected": _p1_law(1)},
-        "law2": {"expected": _p1_law(2)}},
+        "law1": {"expected": _p1_law(1), "diagnose": _p1_law_diagnosis(1)},
+        "law2": {"expected": _p1_law(2), "diagnose": _p1_law_diagnosis(2)}},
     2: {"rho": {"expected": p2_radius},
-        "best_epsilon": {"expected": lambda v: v["k"]},
-        "radius_public": {"expected": lambda v: [p2_radius(v)],
-                          "inputs": lambda v: [(v["delta_bar"], v["k"], v["epsilon"])]}},
-    3: {"method": {"expected": lambda v: ("backstepping", "adaptive backstepping")},
+        "best_epsilon": {"expected": lambda v: [v["k"], 1.5 * v["k"]],
+                         "inputs": lambda v: [(v["k"],), (1.5 * v["k"],)]},
+        "radius_public": {
+            "expected": lambda v: [p2_radius(dict(zip(("delta_bar", "k", "epsilon"), a)))
+                                   for a in _p2_public_inputs(v)],
+            "inputs": _p2_public_inputs}},
+    3: {"method": {"expected": lambda v: "backstepping"},
         "alpha": {"expected": lambda v: _alpha()},
         "escape_range": {"accept": _within_run}},
     4: {"multiplier": {"expected": lambda v: _xi_multiplier()},
-        "xi_between": {"accept": _p4_between}},
+        "xi_between": {"accept": _p4_identity}},
     5: {"mismatch": {"expected": lambda v: _mismatch()},
         "sup_public": {"expected": lambda v: [mismatch_sup(v["tau"])],
                        "inputs": lambda v: [(v["tau"],)]}},
@@ -218,3 +254,284 @@ PUBLIC_KEY: dict[int, dict[str, dict[str, Callable[..., Any]]]] = {
         "count": {"expected": lambda v: 2.0},
         "k_tau": {"expected": lambda v: 3.0 * v["tau"]}},
 }
+
+
+# -- what the checks must tell apart ---------------------------------------------------------
+#
+# For every check: plausible wrong answers (``mutants``) that it must reject and correct
+# answers written another way (``alternatives``) that it must accept, as a student would
+# define them.  ``REFERENCE`` gives each problem's correct answers; a mutant replaces the
+# answer its check reads.  tests/exercises/test_discrimination.py runs them all.
+
+
+def _students_symbols(names: str) -> Any:
+    import sympy
+
+    return sympy.symbols(names, real=True)
+
+
+def _p1_reference(_: Params) -> dict[str, Any]:
+    x, r, r_dot, k, g1, g2, t1h, t2h = _students_symbols(
+        "x r r_dot k gamma1 gamma2 theta1_hat theta2_hat")
+    e = x - r
+    return {"u": r_dot - k * e - t1h * x - t2h * x**3, "theta1_hat_dot": g1 * x * e,
+            "theta2_hat_dot": g2 * x**3 * e}
+
+
+def _p1_variants() -> dict[str, dict[str, dict[str, Any]]]:
+    import sympy
+
+    x, r, r_dot, k, g1, g2, t1h, t2h = _students_symbols(
+        "x r r_dot k gamma1 gamma2 theta1_hat theta2_hat")
+    e = x - r
+    return {
+        "control": {
+            "mutants": {"+k e": r_dot + k * e - t1h * x - t2h * x**3,
+                        "no r_dot": -k * e - t1h * x - t2h * x**3,
+                        "x^3 not cancelled": r_dot - k * e - t1h * x,
+                        "+theta_hat phi": r_dot - k * e + t1h * x + t2h * x**3,
+                        "k x instead of k e": r_dot - k * x - t1h * x - t2h * x**3},
+            "alternatives": {"expanded": sympy.expand(r_dot - k * e - t1h * x - t2h * x**3),
+                             "factored": r_dot - k * (x - r) - x * (t1h + t2h * x**2),
+                             "plain symbols": sympy.Symbol("r_dot") - sympy.Symbol("k") * (
+                                 sympy.Symbol("x") - sympy.Symbol("r")) - sympy.Symbol(
+                                 "theta1_hat") * sympy.Symbol("x") - sympy.Symbol(
+                                 "theta2_hat") * sympy.Symbol("x") ** 3}},
+        "law1": {"mutants": {"wrong sign": -g1 * x * e, "x^3 instead of x": g1 * x**3 * e,
+                             "no gamma": x * e, "r instead of e": g1 * x * r},
+                 "alternatives": {"expanded": g1 * (x**2 - x * r), "e x gamma": e * x * g1}},
+        "law2": {"mutants": {"wrong sign": -g2 * x**3 * e, "x instead of x^3": g2 * x * e,
+                             "gamma1": g1 * x**3 * e, "x^2": g2 * x**2 * e},
+                 "alternatives": {"expanded": sympy.expand(g2 * x**3 * e),
+                                  "factored": g2 * x**3 * (x - r)}},
+    }
+
+
+def _wrong_only(mutants: dict[str, float], right: float) -> dict[str, float]:
+    """The numeric mutants that are wrong for these parameters (at the lesson's numbers
+    eps = k, so Delta_bar / k is right there)."""
+    return {label: v for label, v in mutants.items() if abs(v - right) > 1e-6 * abs(right)}
+
+
+def _p2_reference(values: Params) -> dict[str, Any]:
+    return {"rho": p2_radius(values), "best_epsilon": lambda k: k,
+            "radius": lambda d, k, e: d / math.sqrt(2 * e * (k - e / 2))}
+
+
+def _p2_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
+    d, k, e = values["delta_bar"], values["k"], values["epsilon"]
+    return {
+        "rho": {"mutants": _wrong_only({"Delta_bar / k (eps* instead of eps)": d / k,
+                                        "missing factor 2": d / math.sqrt(e * (k - e / 2)),
+                                        "squared": d**2 / (2 * e * (k - e / 2)),
+                                        "the lesson's 0.05": 0.05}, p2_radius(values)),
+                "alternatives": {"numpy float": float(np.float64(p2_radius(values))),
+                                 "0-d array": np.array(p2_radius(values))}},
+        "best_epsilon": {"mutants": {"the problem's epsilon": lambda k_: e,
+                                     "k / 2": lambda k_: k_ / 2, "2 k": lambda k_: 2 * k_},
+                         "alternatives": {"float(k)": lambda k_: float(k_),
+                                          "argmax of eps (k - eps/2)":
+                                              lambda k_: max(np.linspace(0, 2 * k_, 2001),
+                                                             key=lambda s: s * (k_ - s / 2))}},
+        "radius_public": {
+            "mutants": {"Delta_bar / k": lambda d_, k_, e_: d_ / k_,
+                        "problem's numbers": lambda d_, k_, e_: p2_radius(values),
+                        "missing factor 2": lambda d_, k_, e_: d_ / math.sqrt(e_ * (k_ - e_ / 2))},
+            "alternatives": {"numpy": lambda d_, k_, e_: np.float64(d_) / np.sqrt(
+                2 * e_ * (k_ - e_ / 2)), "power": lambda d_, k_, e_: d_ * (2 * e_ * k_ - e_**2)
+                ** -0.5}},
+    }
+
+
+def _p3_reference(values: Params) -> dict[str, Any]:
+    x1, r, r_dot, theta_hat, c1 = _students_symbols("x1 r r_dot theta_hat c1")
+    return {"structural_method": "adaptive backstepping",
+            "virtual_control": r_dot - c1 * (x1 - r) - theta_hat * x1**2,
+            "naive_escape_time": p3_escape(values)}
+
+
+def _p3_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
+    x1, r, r_dot, theta_hat, c1 = _students_symbols("x1 r r_dot theta_hat c1")
+    return {
+        "method": {"mutants": {"certainty equivalence": "certainty equivalence",
+                               "high gain": "high-gain feedback", "Nussbaum": "Nussbaum gain",
+                               "not an option": "feedback linearization"},
+                   "alternatives": {"plain": "backstepping", "with a period": "backstepping.",
+                                    "with the chapter": "Adaptive backstepping (Chapter 17)",
+                                    "hyphenated": "adaptive back-stepping",
+                                    "upper case": "BACKSTEPPING"}},
+        "alpha": {"mutants": {"+theta_hat x1^2": r_dot - c1 * (x1 - r) + theta_hat * x1**2,
+                              "no r_dot": -c1 * (x1 - r) - theta_hat * x1**2,
+                              "c1 x1": r_dot - c1 * x1 - theta_hat * x1**2},
+                  "alternatives": {"expanded": r_dot - c1 * x1 + c1 * r - theta_hat * x1**2}},
+        "escape_range": {"mutants": {"never (inf)": math.inf, "negative": -1.0,
+                                     "after the run": 25.0},
+                         "alternatives": {"rounded": round(p3_escape(values), 2)}},
+    }
+
+
+def _p4_reference(values: Params) -> dict[str, Any]:
+    x, xi = _students_symbols("x xi")
+    import sympy
+
+    return {"multiplier": x * sympy.exp(xi * x), "xi_value": p4_xi(values)}
+
+
+def _p4_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
+    import sympy
+
+    x, xi = _students_symbols("x xi")
+    th, thh = values["theta"], values["theta_hat"]
+    return {
+        "multiplier": {"mutants": {"no x": sympy.exp(xi * x), "exp(x)": x * sympy.exp(x),
+                                   "xi x": xi * x * sympy.exp(xi * x)},
+                       "alternatives": {"exp * x": sympy.exp(x * xi) * x,
+                                        "derivative": sympy.diff(sympy.exp(
+                                            sympy.Symbol("theta") * x), sympy.Symbol(
+                                            "theta")).subs(sympy.Symbol("theta"), xi)}},
+        "xi_between": {"mutants": {"midpoint": (th + thh) / 2, "theta": th,
+                                   "theta_hat": thh, "outside": thh - 0.1},
+                       "alternatives": {"brentq": float(__import__("scipy.optimize").optimize
+                                                        .brentq(lambda s: values["x"]
+                                                                * math.exp(s * values["x"])
+                                                                * (th - thh) - (math.exp(
+                                                                    th * values["x"]) - math.exp(
+                                                                    thh * values["x"])),
+                                                                min(th, thh), max(th, thh),
+                                                                xtol=1e-14))}},
+    }
+
+
+def _p5_reference(values: Params) -> dict[str, Any]:
+    z, u_c = _students_symbols("z u_c")
+    return {"mismatch": z - u_c, "mismatch_sup": mismatch_sup}
+
+
+def _p5_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
+    z, u_c = _students_symbols("z u_c")
+    return {
+        "mismatch": {"mutants": {"u_c - z": u_c - z, "z": z, "z + u_c": z + u_c},
+                     "alternatives": {"-(u_c - z)": -(u_c - z)}},
+        "sup_public": {"mutants": {"whole run": lambda tau: _mismatch_sup_window(tau, 20.0),
+                                   "the lesson's tau": lambda tau: mismatch_sup(0.1),
+                                   "with the disturbance": _mismatch_sup_disturbed},
+                       "alternatives": {"numpy max": lambda tau: float(np.max(np.abs(
+                           _tail_gap(tau))))}},
+    }
+
+
+def _tail_gap(tau: float) -> np.ndarray:
+    from adaptive_audit import Configuration, simulate
+
+    run = simulate(Configuration(actuator_time_constant=float(tau), disturbance_amplitude=0.0),
+                   "hidden")
+    tail = run.time >= run.time[-1] - 5.0
+    return (run.z - run.commanded_input)[tail]
+
+
+def _mismatch_sup_window(tau: float, window: float) -> float:
+    from adaptive_audit import Configuration, residual_bound, simulate
+
+    run = simulate(Configuration(actuator_time_constant=float(tau), disturbance_amplitude=0.0),
+                   "hidden")
+    return residual_bound(run, window)
+
+
+def _mismatch_sup_disturbed(tau: float) -> float:
+    from adaptive_audit import Configuration, simulate
+
+    run = simulate(Configuration(actuator_time_constant=float(tau)), "hidden")
+    tail = run.time >= run.time[-1] - 5.0
+    return float(np.max(np.abs(run.residual[tail])))
+
+
+def _p6_reference(values: Params) -> dict[str, Any]:
+    return {"sufficient": False, "escape_time": _p6_escape(values), "governor_radius": 1.8}
+
+
+def _p6_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
+    return {
+        "sufficient": {"mutants": {"True": True}, "alternatives": {"numpy False": np.False_}},
+        "escape": {"mutants": {"the lesson's amplitude": _p6_escape({"reference_amplitude":
+                                                                     3.0}) + 0.0
+                               if abs(values["reference_amplitude"] - 3.0) > 0.05 else 99.0,
+                               "never": math.inf, "off by 0.1 s": _p6_escape(values) + 0.1},
+                   "alternatives": {"rounded": round(_p6_escape(values), 2)}},
+    }
+
+
+def _p7_reference(values: Params) -> dict[str, Any]:
+    matrix = excitation_matrix(values["amplitude"])
+    return {"excitation": matrix, "lambda_min": float(np.linalg.eigvalsh(matrix)[0]),
+            "constant_reference_pe": False}
+
+
+def _p7_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
+    import sympy
+
+    a = values["amplitude"]
+    matrix = excitation_matrix(a)
+    return {
+        "matrix": {"mutants": {"sin^4 mean 1/2": np.array([[a**2 / 2, a**4 / 2],
+                                                           [a**4 / 2, 5 * a**6 / 16]]),
+                               "not averaged": np.array([[a**2, a**4], [a**4, a**6]]),
+                               "transposed shape": matrix[:1]},
+                   "alternatives": {"nested list": matrix.tolist(),
+                                    "sympy Matrix": sympy.Matrix(matrix.tolist())}},
+        "constant": {"mutants": {"True": True}, "alternatives": {"sympy false": sympy.false}},
+    }
+
+
+def _p8_reference(values: Params) -> dict[str, Any]:
+    b = values["a"] / values["xbar"] ** 2
+    return {"b_equivalent": b, "difference": lambda x: values["a"] * x - b * x**3,
+            "setpoint_distinguishes": False}
+
+
+def _p8_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
+    a, xbar = values["a"], values["xbar"]
+    return {
+        "b": {"mutants": {"a / xbar": a / xbar, "a xbar^2": a * xbar**2,
+                          "the lesson's values": 4.0 if abs(a / xbar**2 - 4.0) > 1e-3 else 3.0},
+              "alternatives": {"a * xbar**-2": a * xbar**-2}},
+        "setpoint": {"mutants": {"True": True}, "alternatives": {"not True": not True}},
+    }
+
+
+def _p9_reference(values: Params) -> dict[str, Any]:
+    return {"basis": ["sin(x)", "x|x|"], "unknown_coefficients": 2, "k_tau": 3 * values["tau"],
+            "justified_matched": p9_audit(values["theta1"], values["theta2"], values["tau"],
+                                          "matched").justified,
+            "justified_hidden": p9_audit(values["theta1"], values["theta2"], values["tau"],
+                                         "hidden").justified}
+
+
+def _p9_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
+    return {
+        "basis": {"mutants": {"the lesson's basis": ["x", "x^3"], "one term": ["sin(x)"],
+                              "x^2 for x|x|": ["sin(x)", "x**2"], "cos": ["cos(x)", "x|x|"]},
+                  "alternatives": {"python": ["sin(x)", "x*abs(x)"],
+                                   "numpy": ["np.sin(x)", "x * np.abs(x)"],
+                                   "sympy, reversed": ["Abs(x)*x", "sin(x)"],
+                                   "spaces": ["sin x", "x |x|"],
+                                   "a set": {"sin(x)", "x*abs(x)"},
+                                   "a frozenset": frozenset({"sin(x)", "x|x|"})}},
+        "count": {"mutants": {"three": 3, "one": 1}, "alternatives": {"float": 2.0}},
+        "k_tau": {"mutants": {"tau / k": values["tau"] / 3, "the lesson's tau": 0.15
+                              if abs(values["tau"] - 0.05) > 1e-6 else 0.3,
+                              "k / tau": 3 / values["tau"]},
+                  "alternatives": {"numpy": np.float64(3) * values["tau"]}},
+    }
+
+
+#: Problem number to its correct answers, as a student would define them.
+REFERENCE: dict[int, Callable[[Params], dict[str, Any]]] = {
+    1: _p1_reference, 2: _p2_reference, 3: _p3_reference, 4: _p4_reference,
+    5: _p5_reference, 6: _p6_reference, 7: _p7_reference, 8: _p8_reference,
+    9: _p9_reference}
+
+#: Problem number to ``variants(params) -> {check id: {"mutants": {label: value},
+#: "alternatives": {label: value}}}`` for its public checks.
+DISCRIMINATION: dict[int, Callable[[Params], dict[str, dict[str, dict[str, Any]]]]] = {
+    1: lambda v: _p1_variants(), 2: _p2_variants, 3: _p3_variants, 4: _p4_variants,
+    5: _p5_variants, 6: _p6_variants, 7: _p7_variants, 8: _p8_variants, 9: _p9_variants}

@@ -15,6 +15,7 @@ typed in.  Grading happens in two steps that may run in different processes:
 
 from __future__ import annotations
 
+import contextlib
 import math
 import re
 from collections.abc import Callable, Mapping
@@ -23,9 +24,9 @@ from typing import Any
 
 from adaptive_audit.exercises.extraction import extract_from_request
 
-__all__ = ["KINDS", "Answer", "Check", "Problem", "CheckResult", "NOT_ATTEMPTED",
+__all__ = ["KINDS", "ACCEPTED", "Answer", "Check", "Problem", "CheckResult", "NOT_ATTEMPTED",
            "answer_request", "extract_from_request", "extract_answers", "grade_answers",
-           "parse_srepr"]
+           "parse_srepr", "parse_term", "normalize_choice", "miss_in_words"]
 
 #: The kinds of answer a problem can ask for.
 KINDS = ("number", "array", "expression", "function", "boolean", "choice", "set")
@@ -60,17 +61,30 @@ class Answer:
         What it is, with units and, for a function, its signature.
     symbols : tuple of str
         For an expression: the symbols it may contain.
+    options : tuple of str
+        For a choice: the options, shown in the problem text; the student picks one.
+    synonyms : dict of str to str
+        For a choice: other spellings of an option (compared after
+        :func:`normalize_choice`, so case, punctuation and hyphens never matter).
     """
 
     name: str
     kind: str
     description: str
     symbols: tuple[str, ...] = ()
+    options: tuple[str, ...] = ()
+    synonyms: Mapping[str, str] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
             raise ValueError(f"answer `{self.name}`: kind {self.kind!r} is not one of "
                              f"{', '.join(KINDS)}.")
+        if (self.kind == "choice") != bool(self.options):
+            raise ValueError(f"answer `{self.name}`: a choice, and only a choice, lists "
+                             "its options.")
+        unknown = set(self.synonyms.values()) - set(self.options)
+        if unknown:
+            raise ValueError(f"answer `{self.name}`: synonyms of unknown options {unknown}")
 
 
 @dataclass(frozen=True)
@@ -101,7 +115,12 @@ class Check:
     uses : tuple of str
         Answers a property check reads (default: ``(answer,)``).
     hint : str
-        What to look at when the check fails.
+        Where to look when the check fails: the lesson's section and equation, never
+        the result.
+    diagnose : callable, optional
+        ``diagnose(values, params) -> str or None``: for a failed check, what property
+        the answer violates (e.g. "V' still holds a theta1_tilde term"), computed from
+        the student's answer; never the expected value.
     """
 
     id: str
@@ -117,6 +136,8 @@ class Check:
         default=None, repr=False)
     uses: tuple[str, ...] = ()
     hint: str = ""
+    diagnose: Callable[[dict[str, Any], Params], str | None] | None = field(
+        default=None, repr=False)
 
     @property
     def reads(self) -> tuple[str, ...]:
@@ -140,6 +161,12 @@ class Problem:
         problem stays sound (e.g. ``0 < eps < 2k``).
     answers : tuple of Answer
     checks : tuple of Check
+    statement : str
+        The problem as the student reads it, self-contained: a template whose
+        ``{name}`` fields are the parameters (formatted with ``:g``).
+    constraint : callable, optional
+        ``constraint(values) -> str or None``: why a set of parameter values is not
+        sound (e.g. Problem 2's ``0 < epsilon < 2 k``), beyond the ranges.
     """
 
     number: int
@@ -149,6 +176,8 @@ class Problem:
     ranges: dict[str, tuple[float, float]]
     answers: tuple[Answer, ...]
     checks: tuple[Check, ...]
+    statement: str = ""
+    constraint: Callable[[Params], str | None] | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         names = {a.name for a in self.answers}
@@ -171,14 +200,39 @@ class Problem:
         return next(a for a in self.answers if a.name == name)
 
     def resolve(self, params: Params | None) -> dict[str, float]:
-        """The defaults updated with ``params``; unknown names raise ``ValueError``."""
+        """The defaults updated with ``params``, each checked.
+
+        Raises
+        ------
+        ValueError
+            For an unknown name, a value that is not a finite real number, a value
+            outside the declared range (the lesson's default is always allowed), or
+            values that break the problem's constraint; the message names the value
+            and what is allowed.
+        """
         values = dict(self.parameters)
         for name, value in (params or {}).items():
             if name not in values:
                 raise ValueError(f"problem {self.number} has no parameter `{name}`; "
                                  f"allowed: {', '.join(values) or 'none'}.")
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or \
+                    not math.isfinite(value):
+                raise ValueError(f"problem {self.number}, {name} = {value!r}: must be a "
+                                 "finite number.")
+            low, high = self.ranges.get(name, (value, value))
+            if not (low <= value <= high or value == self.parameters[name]):
+                raise ValueError(f"problem {self.number}, {name} = {value!r}: must lie in "
+                                 f"[{low:g}, {high:g}] (or be the lesson's "
+                                 f"{self.parameters[name]:g}).")
             values[name] = float(value)
+        why = self.constraint(values) if self.constraint is not None else None
+        if why:
+            raise ValueError(f"problem {self.number}: {why}")
         return values
+
+    def text(self, values: Params) -> str:
+        """The statement with ``values`` filled in."""
+        return self.statement.format(**{k: f"{v:g}" for k, v in values.items()})
 
 
 @dataclass(frozen=True)
@@ -279,17 +333,6 @@ def parse_srepr(text: str) -> Any:
     return expression
 
 
-def _number_close(got: Any, want: float, check: Check) -> bool:
-    return isinstance(got, float) and math.isfinite(got) and \
-        abs(got - want) <= check.abs + check.rel * abs(want)
-
-
-def _describe(value: Any) -> str:
-    if isinstance(value, float):
-        return f"{value:.6g}"
-    return str(value)
-
-
 #: Largest expression the comparison expands: operations, and powers' exponents.
 MAX_EXPRESSION_OPS = 400
 MAX_EXPONENT = 12
@@ -305,78 +348,284 @@ def _too_large(expression: Any) -> bool:
                for p in expression.atoms(sympy.Pow))
 
 
+def _number_close(got: Any, want: float, check: Check) -> bool:
+    return isinstance(got, float) and math.isfinite(got) and \
+        abs(got - want) <= check.abs + check.rel * abs(want)
+
+
+#: What each extracted type is, in a sentence.
+_GIVEN = {"number": "a number", "string": "a string", "boolean": "a boolean",
+          "sequence": "a list or set", "array": "an array", "expression": "a sympy expression",
+          "function": "a function", "not callable": "a value that is not a function"}
+
+#: What each kind of answer accepts, in a sentence.
+ACCEPTED = {
+    "number": "a finite number: int, float, a numpy scalar or 0-d array, or a sympy number",
+    "boolean": "True or False (also numpy and sympy booleans)",
+    "choice": "one of the listed options, as a string",
+    "set": "a list, tuple, set or frozenset of strings",
+    "array": "a numpy array, a nested list or a numeric sympy Matrix",
+    "expression": "a sympy expression",
+    "function": "a function",
+}
+
+
+def _given(data: Mapping[str, Any]) -> str:
+    kind = data.get("type")
+    if kind == "unsupported":
+        return f"a {data.get('value')}"
+    if kind == "number" and isinstance(data.get("value"), str):
+        return f"the non-finite number {data['value']}"
+    return _GIVEN.get(str(kind), f"a {kind}")
+
+
+def _wrong_kind(answer: Answer, data: Mapping[str, Any]) -> tuple[bool, str]:
+    return False, f"`{answer.name}` is {_given(data)}; accepted: {ACCEPTED[answer.kind]}"
+
+
+def miss_in_words(got: float, want: float) -> str:
+    """How far ``got`` is from ``want``, in words that do not give ``want`` away.
+
+    The sign, the direction and a coarse size: within 10 %, 10 to 50 %, a factor of
+    1.5 to 3, or more than 3.
+    """
+    if want == 0:
+        return "is not right (it should vanish)" if got != 0 else "is right"
+    if got == 0:
+        return "is zero, and it should not be"
+    if (got > 0) != (want > 0):
+        return "has the wrong sign"
+    factor = max(got / want, want / got)
+    direction = "too large" if abs(got) > abs(want) else "too small"
+    if factor < 1.1:
+        size = "slightly (by less than 10 %)"
+    elif factor < 1.5:
+        size = "by 10 to 50 %"
+    elif factor < 3:
+        size = "by a factor of 1.5 to 3"
+    else:
+        size = "by more than a factor of 3"
+    return f"is {direction} {size}"
+
+
+def normalize_choice(text: str) -> str:
+    """A choice as compared: lower case, without parentheses' contents, letters and
+    digits only (``"Adaptive back-stepping (Ch. 17)."`` -> ``"adaptivebackstepping"``)."""
+    text = re.sub(r"\([^)]*\)", "", text.lower())
+    return re.sub(r"[^a-z0-9]", "", text)
+
+
+def _choice(answer: Answer, got: str, want: Any) -> tuple[bool, str]:
+    normal = normalize_choice(got)
+    known = {normalize_choice(o): o for o in answer.options}
+    known.update({normalize_choice(a): o for a, o in answer.synonyms.items()})
+    if normal not in known:
+        return False, f"{got[:60]!r} is not one of the options: {', '.join(answer.options)}"
+    if known[normal] == want:
+        return True, f"`{answer.name}` is right"
+    return False, f"{known[normal]!r} is not the right option"
+
+
+_TERM_FUNCTIONS = ("sin", "cos", "tan", "tanh", "exp", "log", "sqrt", "abs", "sign")
+_TERM_PREFIX = re.compile(r"\b(?:np|numpy|math|sympy|sp)\.")
+_TERM_ALLOWED = re.compile(r"^(?:[x0-9+\-*/^().\s]|" + "|".join(_TERM_FUNCTIONS) + r")*$")
+
+
+def parse_term(text: str) -> Any:
+    """A function of ``x`` written as a student might, as a sympy expression.
+
+    Accepts the library's names (``sin(x)``, ``x|x|``) and Python, numpy and sympy
+    spellings (``np.sin(x)``, ``x*abs(x)``, ``Abs(x)*x``, ``sin x``, ``x^2``).  Only
+    ``x``, numbers, operators and a few functions are allowed, so nothing else is
+    ever evaluated.
+
+    Raises
+    ------
+    ValueError
+        For anything else.
+    """
+    import sympy
+    from sympy.parsing.sympy_parser import (
+        implicit_multiplication_application,
+        parse_expr,
+        standard_transformations,
+    )
+
+    if not isinstance(text, str) or len(text) > 80:
+        raise ValueError("a term is a short string in x")
+    term = _TERM_PREFIX.sub("", text.strip()).replace("Abs", "abs")
+    term = re.sub(r"\|([^|]+)\|", r" abs(\1) ", term).replace("^", "**")
+    term = re.sub(r"\b(" + "|".join(_TERM_FUNCTIONS) + r")\s+(x)\b", r"\1(\2)", term)
+    if not term or not _TERM_ALLOWED.match(term):
+        raise ValueError(f"{text!r} is not a function of x")
+    x = sympy.Symbol("x")
+    names = {"x": x, "abs": sympy.Abs, "sign": sympy.sign,
+             **{f: getattr(sympy, f) for f in _TERM_FUNCTIONS if f not in ("abs", "sign")}}
+    try:
+        return parse_expr(term, local_dict=names, global_dict={"__builtins__": {}, **{
+            "Integer": sympy.Integer, "Float": sympy.Float, "Rational": sympy.Rational,
+            "Symbol": sympy.Symbol}}, transformations=(*standard_transformations,
+                                                       implicit_multiplication_application))
+    except Exception as error:  # sympy's parser raises many kinds on malformed input
+        raise ValueError(f"{text!r} is not a function of x") from error
+
+
+def _same_expression(a: Any, b: Any) -> bool:
+    """Whether two sympy expressions are equal: by simplification, else at points."""
+    import random
+
+    import sympy
+
+    difference = sympy.simplify(sympy.expand(a - b))
+    if difference == 0:
+        return True
+    symbols = sorted(difference.free_symbols, key=lambda s: s.name)
+    generator = random.Random(7)
+    for _ in range(6):
+        # both signs: x |x| and x^2 agree for x > 0 only
+        point = {s: sympy.Float(generator.choice((-1, 1)) * generator.uniform(0.3, 1.7))
+                 for s in symbols}
+        try:
+            value = complex(difference.evalf(subs=point))
+            scale = abs(complex(b.evalf(subs=point))) if b.free_symbols else abs(complex(b))
+        except (TypeError, ValueError):
+            return False
+        if not abs(value) <= 1e-9 * (1 + scale):
+            return False
+    return True
+
+
+def _set(answer: Answer, items: list[str], want: Any) -> tuple[bool, str]:
+    wanted = [parse_term(w) for w in want]
+    unknown, matched, wrong = [], set(), []
+    for item in items:
+        try:
+            term = parse_term(item)
+        except ValueError:
+            unknown.append(item)
+            continue
+        hit = next((i for i, w in enumerate(wanted) if _same_expression(term, w)), None)
+        if hit is None:
+            wrong.append(item)
+        else:
+            matched.add(hit)
+    if unknown:
+        return False, f"cannot read {', '.join(repr(u[:30]) for u in unknown)} as a function " \
+                      "of x (write it as in Python or sympy, e.g. sin(x) or x*abs(x))"
+    notes = [f"{w!r} is not one of them" for w in wrong]
+    if len(matched) < len(wanted):
+        missing = len(wanted) - len(matched)
+        notes.append(f"{missing} {'is' if missing == 1 else 'are'} missing")
+    if len(items) != len(set(items)):
+        notes.append("a term is listed twice")
+    return not notes, "; ".join(notes) or "the right terms"
+
+
+def _expression(check: Check, answer: Answer, data: Mapping[str, Any], want: Any
+                ) -> tuple[bool, str]:
+    import sympy
+
+    kind, got = data.get("type"), data.get("value")
+    if kind == "number" and not isinstance(got, str):
+        expression = sympy.Float(got)
+    elif kind == "expression":
+        try:
+            expression = parse_srepr(got)
+        except (ValueError, SyntaxError, TypeError) as error:
+            return False, f"could not read `{answer.name}` ({error})"
+    else:
+        return _wrong_kind(answer, data)
+    if not isinstance(expression, sympy.Expr):
+        return False, f"`{answer.name}` is a sympy {type(expression).__name__}; accepted: " \
+                      f"{ACCEPTED['expression']}"
+    allowed = set(answer.symbols)
+    extra = sorted(s.name for s in expression.free_symbols if s.name not in allowed)
+    if extra:
+        return False, f"uses symbols {', '.join(extra)}; allowed: {', '.join(sorted(allowed))}"
+    target = sympy.sympify(want)
+    # Compare by name: the student's symbols may carry other assumptions.
+    plain = {s: sympy.Symbol(s.name) for s in expression.free_symbols | target.free_symbols}
+    expression, target = expression.xreplace(plain), target.xreplace(plain)
+    if _same_expression(expression, target):
+        return True, f"`{answer.name}` is right"
+    if target != 0 and _same_expression(expression, -target):
+        return False, f"`{answer.name}` has the wrong sign overall"
+    ratio = sympy.simplify(expression / target) if target != 0 else None
+    if ratio is not None and ratio.is_number:
+        return False, f"`{answer.name}` is off by a constant factor"
+    difference = sympy.simplify(sympy.expand(expression - target))
+    involved = sorted(s.name for s in difference.free_symbols)
+    where = f"the part that involves {', '.join(involved)}" if involved else "a constant term"
+    return False, f"`{answer.name}` is not right: {where} differs"
+
+
 def _compare(check: Check, answer: Answer, data: dict[str, Any], want: Any
              ) -> tuple[bool, str]:
+    """Whether the extracted ``data`` is ``want``, and a message that never shows ``want``."""
     import numpy as np
 
     kind, got = data.get("type"), data.get("value")
     if answer.kind == "number":
         if kind != "number" or isinstance(got, str):
-            return False, f"expected a finite number, got {kind} {got!r}"
+            return _wrong_kind(answer, data)
         ok = _number_close(got, float(want), check)
-        return ok, f"expected {_describe(float(want))}, got {_describe(got)}"
+        return ok, f"`{answer.name}` is right" if ok else \
+            f"`{answer.name}` {miss_in_words(got, float(want))}"
     if answer.kind == "boolean":
         if kind != "boolean":
-            return False, f"expected True or False, got {kind}"
-        return got is bool(want), f"expected {bool(want)}, got {got}"
+            return _wrong_kind(answer, data)
+        ok = got is bool(want)
+        return ok, f"`{answer.name}` is {'right' if ok else 'not right'}"
     if answer.kind == "choice":
         if kind != "string":
-            return False, f"expected a string, got {kind}"
-        accepted = [want] if isinstance(want, str) else list(want)
-        normal = got.strip().lower()
-        ok = normal in [a.lower() for a in accepted]
-        return ok, f"expected {accepted[0]!r}, got {got!r}"
+            return _wrong_kind(answer, data)
+        return _choice(answer, got, want)
     if answer.kind == "set":
         if kind not in ("sequence", "string"):
-            return False, f"expected a list of strings, got {kind}"
-        items = [got] if kind == "string" else got
-        normal = {re.sub(r"\s+", "", str(v)).lower() for v in items}
-        wanted = {re.sub(r"\s+", "", str(v)).lower() for v in want}
-        return normal == wanted, f"expected {sorted(want)}, got {sorted(items)}"
+            return _wrong_kind(answer, data)
+        return _set(answer, [got] if kind == "string" else list(got), want)
     if answer.kind == "array":
         target = np.asarray(want, dtype=float)
         if kind != "array" or any(isinstance(v, str) for v in got):
-            return False, f"expected a finite array of shape {target.shape}, got {kind}"
+            return _wrong_kind(answer, data)
         values = np.asarray(got, dtype=float).reshape(data["shape"])
         if values.shape != target.shape:
-            return False, f"expected shape {target.shape}, got {values.shape}"
-        ok = bool(np.all(np.abs(values - target) <= check.abs + check.rel * np.abs(target)))
-        return ok, f"expected {np.array2string(target, precision=6)}, got " \
-                   f"{np.array2string(values, precision=6)}"
+            return False, f"`{answer.name}` has shape {values.shape}; it should have shape " \
+                          f"{target.shape}"
+        close = np.abs(values - target) <= check.abs + check.rel * np.abs(target)
+        if close.all():
+            return True, f"`{answer.name}` is right"
+        wrong = []
+        for index in zip(*np.nonzero(~close)):
+            where = tuple(int(i) for i in index)
+            wrong.append(f"entry {where} {miss_in_words(values[index], target[index])}")
+        return False, "; ".join(wrong[:4])
     if answer.kind == "expression":
-        import sympy
-
-        if kind == "number":
-            expression = sympy.Float(got) if not isinstance(got, str) else None
-        elif kind == "expression":
-            try:
-                expression = parse_srepr(got)
-            except (ValueError, SyntaxError, TypeError) as error:
-                return False, f"could not read the expression ({error})"
-        else:
-            return False, f"expected a sympy expression, got {kind}"
-        if expression is None:
-            return False, "expected a finite expression"
-        if not isinstance(expression, sympy.Expr):
-            return False, f"expected a sympy expression, got {type(expression).__name__}"
-        allowed = set(answer.symbols)
-        extra = sorted(s.name for s in expression.free_symbols if s.name not in allowed)
-        if extra:
-            return False, f"uses symbols {', '.join(extra)}; allowed: {', '.join(sorted(allowed))}"
-        target = sympy.sympify(want)
-        # Compare by name: the student's symbols may carry other assumptions.
-        plain = {s: sympy.Symbol(s.name) for s in expression.free_symbols | target.free_symbols}
-        expression, target = expression.xreplace(plain), target.xreplace(plain)
-        difference = sympy.simplify(sympy.expand(expression - target))
-        return difference == 0, f"expected {target}, got {expression}"
+        return _expression(check, answer, data, want)
     raise ValueError(f"cannot compare kind {answer.kind}")
 
 
+def _shown(value: Any) -> str:
+    """``value`` as the revealed feedback (``grade --reveal``) prints it."""
+    import numpy as np
+
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    if isinstance(value, np.ndarray):
+        return np.array2string(value, precision=6)
+    if isinstance(value, (list, tuple)) and value and isinstance(value[0], float):
+        return "[" + ", ".join(f"{v:.6g}" for v in value) + "]"
+    return str(value)
+
+
 def grade_answers(problem: Problem, extracted: Mapping[str, Any], params: Params | None = None,
-                  *, hidden: bool = True) -> list[CheckResult]:
+                  *, hidden: bool = True, reveal: bool = False) -> list[CheckResult]:
     """Judge ``extracted`` (from :func:`extract_answers`) against ``problem``'s checks.
 
     ``hidden=False`` runs only the public checks (what a student sees in the notebook).
+    Messages say what is wrong and where to look, never the expected value; with
+    ``reveal`` (``grade --reveal``, after the deadline) a failed check's message ends
+    with it.
     """
     values = problem.resolve(params)
     results = []
@@ -417,12 +666,22 @@ def grade_answers(problem: Problem, extracted: Mapping[str, Any], params: Params
         if ok is None:
             results.append(result("not attempted", message))
             continue
+        if not ok and check.diagnose is not None:
+            try:
+                extra = check.diagnose({n: d for n, d in datas.items()}, values)
+            except Exception:  # a diagnosis is a courtesy: never a reason to fail
+                extra = None
+            if extra:
+                message += f"; {extra}"
         if check.hidden:
             outcome = "passed" if ok else "partly passed" if share > 0 else "failed"
             message = f"hidden check {outcome}" + (
                 f"; hint: {check.hint}" if check.hint and not ok else "")
         elif not ok and check.hint:
             message += f"; hint: {check.hint}"
+        if not ok and reveal and check.expected is not None:
+            with contextlib.suppress(Exception):
+                message += f"; expected {_shown(check.expected(values))}"
         if not ok and share > 0:
             # partial credit: the share of the inputs on which the function is right
             results.append(result("partial", message, round(check.points * share, 6)))
@@ -435,7 +694,7 @@ def grade_answers(problem: Problem, extracted: Mapping[str, Any], params: Params
 def _compare_function(check: Check, answer: Answer, data: dict[str, Any], values: Params
                       ) -> tuple[bool | None, str, float]:
     if data.get("type") != "function":
-        return False, f"`{answer.name}` must be a function, got {data.get('value')}", 0.0
+        return False, f"`{answer.name}` is {_given(data)}; accepted: a function", 0.0
     outputs = data["value"].get(check.id)
     if outputs == "not attempted":
         return None, f"`{answer.name}` is not attempted", 0.0
@@ -448,12 +707,12 @@ def _compare_function(check: Check, answer: Answer, data: dict[str, Any], values
         call = f"{answer.name}{tuple(arguments)}"
         if out.get("status") != "ok":
             failures.append(f"{call} raised {out.get('value')}")
-        elif out.get("type") != "number" or not _number_close(out["value"], float(want),
-                                                                check):
-            failures.append(f"{call}: expected {_describe(float(want))}, got "
-                            f"{_describe(out.get('value'))}")
+        elif out.get("type") != "number" or isinstance(out.get("value"), str):
+            failures.append(f"{call} returned {_given(out)}, not a finite number")
+        elif not _number_close(out["value"], float(want), check):
+            failures.append(f"{call} {miss_in_words(out['value'], float(want))}")
     if failures:
         right = len(inputs) - len(failures)
-        return False, f"{right} of {len(inputs)} input(s) agree; " + "; ".join(failures[:3]), \
+        return False, f"{right} of {len(inputs)} input(s) right; " + "; ".join(failures[:3]), \
             right / len(inputs)
-    return True, f"{len(inputs)} input(s) agree", 1.0
+    return True, f"{len(inputs)} input(s) right", 1.0

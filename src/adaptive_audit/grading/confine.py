@@ -123,19 +123,29 @@ class Cgroup:
                 found.update(int(p) for p in Path(folder, "cgroup.procs").read_text().split())
         return sorted(found)
 
-    def remove(self) -> None:
-        """Kill what is left in the cgroup and remove it."""
-        for _ in range(50):
-            pids = self.pids()
-            if not pids:
-                break
-            for pid in pids:
+    def remove(self, seconds: float = 10.0) -> bool:
+        """Kill what is left in the cgroup and remove it; whether that succeeded.
+
+        A cgroup cannot be removed while it holds a task, a zombie included, so this
+        kills and retries for up to ``seconds``.
+        """
+        deadline = time.monotonic() + seconds
+        left = list(self.folders)
+        while left and time.monotonic() < deadline:
+            for pid in self.pids():
                 with contextlib.suppress(OSError):
                     os.kill(pid, signal.SIGKILL)
-            time.sleep(0.02)
-        for folder in self.folders:
-            with contextlib.suppress(OSError):
-                os.rmdir(folder)
+            for folder in list(left):
+                try:
+                    os.rmdir(folder)
+                    left.remove(folder)
+                except FileNotFoundError:
+                    left.remove(folder)
+                except OSError:
+                    pass
+            if left:
+                time.sleep(0.05)
+        return not left
 
 
 def _own_cgroup_v2() -> Path | None:

@@ -93,6 +93,9 @@ class GradeSettings:
         The kernel's writable space (a tmpfs, counted in its memory) [MiB].
     pdf : bool
         Also write each feedback as PDF.
+    reveal : bool
+        Show each failed check's expected value in the feedback (after the deadline;
+        without it, feedback never contains one).
     """
 
     jobs: int = field(default_factory=lambda: os.cpu_count() or 1)
@@ -102,6 +105,7 @@ class GradeSettings:
     processes: int = 128
     tmpfs_mb: int = 512
     pdf: bool = True
+    reveal: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.jobs, int) or not 1 <= self.jobs <= 256:
@@ -210,7 +214,7 @@ def _validate(raw: bytes, name: str) -> str | None:
         return f"{name}: JSON, but not a notebook (no cells)"
     version = data.get("nbformat")
     if version not in (3, 4):
-        return f"{name}: nbformat {str(version)[:20]!r} cannot be read; allowed: 3 or 4"
+        return f"{name}: nbformat {repr(version)[:20]} cannot be read; allowed: 3 or 4"
     try:
         notebook = nbformat.reads(raw.decode("utf-8"), as_version=4)
         nbformat.validate(notebook)
@@ -335,6 +339,7 @@ def _key(submission: Submission, variant: dict[int, dict[str, float]], settings:
                               "timeout": settings.timeout, "cell": settings.cell_timeout,
                               "memory": settings.memory_mb, "processes": settings.processes,
                               "tmpfs": settings.tmpfs_mb, "sandboxed": sandboxed,
+                              "reveal": settings.reveal,
                               "format": RESULT_FORMAT, "problem": submission.problem,
                               "message": submission.message},
                              sort_keys=True).encode())
@@ -527,7 +532,7 @@ def _grade_one(submission: Submission, variant: dict[int, dict[str, float]],
         if any(p.get("truncated") for p in parts):
             notes.append("very long output was truncated")
         answers = _merge([p for p in parts if p.get("answers")])
-        checks = judge_answers(answers, variant)
+        checks = judge_answers(answers, variant, reveal=context.settings.reveal)
         record["checks"] = checks
         record["score"] = sum(c["awarded"] for c in checks)
         for c in checks:

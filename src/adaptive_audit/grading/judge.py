@@ -43,7 +43,8 @@ def _run(payload: dict[str, Any]) -> None:
                 continue
             print(json.dumps({"start": [item.number, check.id]}), flush=True)
             single = dataclasses.replace(item, checks=(check,))
-            for result in grade_answers(single, answers, values, hidden=True):
+            for result in grade_answers(single, answers, values, hidden=True,
+                                        reveal=payload.get("reveal", False)):
                 print(json.dumps({"result": result.as_dict()}), flush=True)
 
 
@@ -59,8 +60,12 @@ def _limit() -> None:
 
 
 def judge_answers(answers: dict[str, Any], variant: dict[int, dict[str, float]],
-                  check_timeout: float = CHECK_TIMEOUT) -> list[dict[str, Any]]:
+                  check_timeout: float = CHECK_TIMEOUT, *, reveal: bool = False
+                  ) -> list[dict[str, Any]]:
     """Every check's result (as dicts) for ``answers``, each check under a time limit.
+
+    ``reveal`` adds each failed check's expected value to its message (``grade
+    --reveal``, after the deadline).
 
     A check that runs past ``check_timeout`` or crashes the judge is recorded as
     failed with a message saying so; the other checks are judged as usual.
@@ -73,7 +78,7 @@ def judge_answers(answers: dict[str, Any], variant: dict[int, dict[str, float]],
     while len(done) < len(order):
         payload = json.dumps({"answers": answers,
                               "variant": {str(k): v for k, v in variant.items()},
-                              "skip": [list(k) for k in done]})
+                              "skip": [list(k) for k in done], "reveal": reveal})
         process = subprocess.Popen([sys.executable, "-m", "adaptive_audit.grading.judge"],
                                    stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                    stderr=subprocess.DEVNULL, preexec_fn=_limit,
