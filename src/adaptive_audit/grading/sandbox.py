@@ -196,6 +196,8 @@ def kernel_command(argv: Sequence[str], *, stage: Path | None, runtime: Path, sl
                    "IPYTHONDIR": f"{KERNEL_HOME}/.ipython", "OPENBLAS_NUM_THREADS": "1",
                    "OMP_NUM_THREADS": "1", "PYTHONDONTWRITEBYTECODE": "1",
                    "PYDEVD_DISABLE_FILE_VALIDATION": "1",
+                   # the staged package is found first, however the grader's was installed
+                   "PYTHONPATH": str(package_directory().parent),
                    **{k: os.environ[k] for k in _PASSED_THROUGH if k in os.environ}}
     for name, value in environment.items():
         command += ["--setenv", name, value]
