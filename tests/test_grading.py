@@ -317,9 +317,14 @@ def test_rerun_skips_unchanged_and_regrades_changed(batch, tmp_path):
                if (copy_subs / n).exists()]
     for name in removed:
         (copy_subs / name).unlink()
+    # stored results that are not whole records are graded again, never a crash
+    (copy_out / "results" / "renamed.ipynb.json").write_text("[" * 100_000 + "]" * 100_000)
+    (copy_out / "results" / "dup.ipynb.json").write_text('["not", "a", "record"]')
     again = grade_submissions(copy_subs, copy_out, FAST)
-    assert again.skipped == len(_expected(run)) - len(removed) - 1
+    assert again.skipped == len(_expected(run)) - len(removed) - 1 - 2
     assert rows_of(copy_out)["good.ipynb"]["status"] == "graded"
+    assert rows_of(copy_out)["renamed.ipynb"]["status"] == "missing-answers"
+    assert rows_of(copy_out)["dup.ipynb"]["status"] == "duplicate"
 
 
 def test_killing_a_run_loses_nothing_graded(tmp_path):
