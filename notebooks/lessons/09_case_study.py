@@ -16,7 +16,8 @@
 # $\tau\dot z = -z + u_c$ between the command and the plant, and a disturbance
 # $d = 0.08\sin 4t$. The controller does not know about either.
 #
-# **You will** reproduce the lesson's numbers and watch the estimates move to absorb
+# **You will** reproduce the figures the lesson's programs print when run (the lesson's
+# text does not print them) and watch the estimates move to absorb
 # the missing physics. You will sweep the actuator's time constant, the adaptation
 # gain and the feedback gain, and try the robust modifications.
 #
@@ -39,6 +40,8 @@ from adaptive_audit import (
     sweep_grid,
 )
 from adaptive_audit.audit import prediction_error
+from adaptive_audit.claims import claim
+from adaptive_audit.claims import summary as claims_summary
 from adaptive_audit.plotting import plot_estimates, plot_tracking
 
 # %% [markdown]
@@ -60,21 +63,44 @@ plot_estimates([case.matched, case.hidden], bottom)
 plt.show()
 
 # %% [markdown]
-# As the lesson predicts, the matched plant tracks better: RMS 0.038922 against
-# 0.045067. The hidden plant's estimates wobble at the disturbance's frequency and
-# end further from where the matched loop put them. The estimator is doing its job
-# on a model that is wrong: a model set-membership failure, not an estimator bug.
-#
+# As the lesson predicts, the matched plant tracks better, though the 20 s RMS says it
+# weakly: both RMS values are dominated by the start-up transient from $e(0) = 0.25$.
+# The steady state and the estimates' drift tell the story. The hidden plant's
+# estimates wobble at the disturbance's frequency; they do *not* end further from
+# $\theta$ than the matched loop's, so the final parameter error does not separate the
+# plants either. The estimator is doing its job on a model that is wrong: a model
+# set-membership failure, not an estimator bug.
+
+# %%
+matched_summary, hidden_summary = case.summaries
+errors = {run.scenario.value: parameter_error_norm(run)[-1] for run in (case.matched, case.hidden)}
+claim("the matched plant's 20 s RMS error is smaller",
+      matched_summary.rms_error < hidden_summary.rms_error,
+      matched=matched_summary.rms_error, hidden=hidden_summary.rms_error)
+claim("over the last 5 s the hidden plant's peak error is more than three times the "
+      "matched one's", hidden_summary.steady_state_error > 3 * matched_summary.steady_state_error,
+      matched=matched_summary.steady_state_error, hidden=hidden_summary.steady_state_error)
+claim("the hidden plant's estimates drift more than twice as fast",
+      hidden_summary.drift_rate > 2 * matched_summary.drift_rate,
+      matched=matched_summary.drift_rate, hidden=hidden_summary.drift_rate)
+claim("both loops end about as far from theta (within 0.01), the hidden one no further",
+      abs(errors["hidden"] - errors["matched"]) < 0.01 and errors["hidden"] <= errors["matched"],
+      matched=errors["matched"], hidden=errors["hidden"])
+
+# %% [markdown]
 # ## 1. Tracking convergence is no proof of parameter correctness
 #
-# Even the *matched* loop ends with $\hat\theta \approx (0.67, 0.06)$ against
-# $\theta = (0.8, -0.4)$, while tracking within a hundredth. Notebook 02 showed why:
-# this reference barely excites the parameters.
+# Even the *matched* loop ends with $\hat\theta$ far from $\theta = (0.8, -0.4)$, while
+# its steady-state error is below a hundredth. Notebook 02 showed why: this reference
+# barely excites the parameters.
 
 # %%
 matched = case.matched
-print(f"matched: ||theta - theta_hat|| at 20 s = {parameter_error_norm(matched)[-1]:.3f}, "
-      f"max |e| over the last 5 s = {case.summaries[0].steady_state_error:.4f}")
+estimate = matched_summary.theta_hat_final
+claim("the matched loop tracks within a hundredth over the last 5 s, with theta_hat "
+      "far from theta", matched_summary.steady_state_error < 0.01 and errors["matched"] > 0.4,
+      max_e=matched_summary.steady_state_error, theta1_hat=estimate[0],
+      theta2_hat=estimate[1], error_norm=errors["matched"])
 
 # %% [markdown]
 # ## 2. Parameter drift can be a structural diagnostic
@@ -100,13 +126,24 @@ ax.set(xlabel="actuator time constant tau [s]", ylabel="estimate drift rate [1/s
 ax.legend()
 plt.show()
 
+# %%
+small = taus < 0.05
+claim("below tau = 0.05 s the drift is smaller than the matched plant's",
+      np.all(tau_sweep.drift_rate[small] < baseline),
+      largest=np.max(tau_sweep.drift_rate[small]), baseline=baseline)
+claim("at tau = 0.4 s it is more than nine times the baseline",
+      tau_sweep.drift_rate[-1] > 9 * baseline, drift=tau_sweep.drift_rate[-1],
+      ratio=tau_sweep.drift_rate[-1] / baseline)
+claim("from tau = 0.05 s on it grows with tau",
+      np.all(np.diff(tau_sweep.drift_rate[~small]) > 0))
+
 # %% [markdown]
 # The diagnostic is one-sided. Below $\tau \approx 0.05$ s the drift is no larger than
 # the matched plant's, and is even smaller: a small lag only nudges the estimates,
 # and their residual trend is set by the slow excitation (notebook 02). From there
-# on it grows roughly in proportion to $\tau$, ten times the baseline at
-# $\tau = 0.4$ s. Persistent drift points at omitted physics, but its absence does
-# not prove that nothing was omitted.
+# on it grows with $\tau$, to about nine times the baseline at $\tau = 0.4$ s.
+# Persistent drift points at omitted physics, but its absence does not prove that
+# nothing was omitted.
 #
 # ## 3. High adaptation gain is not a substitute for model validation
 #
@@ -145,25 +182,49 @@ for i, k in enumerate(gains):
           f"{k_results['hidden'].steady_state_error[i]:>23.4f} "
           f"{k_results['hidden'].drift_rate[i]:>13.5f}")
 
-for k in (3.0, 100.0):
-    audit = audit_plant(Configuration(feedback_gain=k), "hidden")
+k_audits = {k: audit_plant(Configuration(feedback_gain=k), "hidden") for k in (3.0, 100.0)}
+for k, audit in k_audits.items():
     print(f"hidden plant, k = {k:>3.0f}: residual estimate {audit.monitors[0].value:.3f}, "
           f"peak |u_c| {audit.answers[5].evidence['peak_command']:.1f}, "
           f"Lyapunov identity off by {100 * audit.answers[2].evidence['identity_defect']:.0f}% "
           f"of V(0)")
+low_k, high_k = k_audits[3.0], k_audits[100.0]
+claim("at k = 100 the hidden plant's steady-state peak error is within 0.001 of the "
+      "matched one's", abs(k_results["hidden"].steady_state_error[-1]
+                           - k_results["matched"].steady_state_error[-1]) < 1e-3,
+      hidden=k_results["hidden"].steady_state_error[-1],
+      matched=k_results["matched"].steady_state_error[-1])
+claim("its residual estimate is about three times the one at k = 3 (2.5 to 3.5 times)",
+      2.5 < high_k.monitors[0].value / low_k.monitors[0].value < 3.5,
+      ratio=high_k.monitors[0].value / low_k.monitors[0].value)
+claim("the command peaks above 20", high_k.answers[5].evidence["peak_command"] > 20,
+      peak=high_k.answers[5].evidence["peak_command"])
+claim("the Lyapunov identity is off by more than V(0)",
+      high_k.answers[2].evidence["identity_defect"] > 1,
+      defect_over_V0=high_k.answers[2].evidence["identity_defect"])
+matched_gamma = results["matched"].steady_state_error
+hidden_gamma = results["hidden"].steady_state_error
+best = scales[int(np.argmin(hidden_gamma))]
+claim("in the matched plant every increase of Gamma lowers the steady-state error",
+      np.all(np.diff(matched_gamma) < 0))
+claim(f"in the hidden plant the error is smallest at Gamma x {best:g}, and grows past it",
+      np.all(np.diff(hidden_gamma[scales.index(best):]) > 0), smallest=min(hidden_gamma))
+claim("at 64 times the gain theta2_hat ends beyond 2 in magnitude",
+      abs(results["hidden"].theta_hat_final[-1][1]) > 2,
+      theta2_hat=results["hidden"].theta_hat_final[-1][1])
 
 # %% [markdown]
 # Without sensor noise, a large $k$ *hides* the hidden actuator in the tracking error.
 # At $k = 100$ the hidden plant tracks almost as well as the matched one. The
 # structural error has not gone away, though, and it has grown. The residual
-# estimate is three times larger than at $k = 3$. The command peaks near 25, far
-# beyond any real actuator. The Lyapunov identity is off by more than $V(0)$ itself.
+# estimate is about three times larger than at $k = 3$. The command peaks above 20,
+# far beyond any real actuator. The Lyapunov identity is off by more than $V(0)$ itself.
 # With sensor noise the tracking benefit stops near $k \approx 20$ (notebook 03).
 # Feedback gain masks a wrong structure; it does not repair it.
 #
 # In the matched plant, every increase of $\Gamma$ lowers the error. In the hidden
-# plant the error falls only up to about four times the lesson's gain. Beyond that it
-# grows, and at 64 times $\hat\theta_2$ runs off to several units. A faster estimator
+# plant it is smallest at the lesson's own gain (the table's minimum, at $1\times$) and
+# grows beyond it, and at 64 times $\hat\theta_2$ runs off to several units. A faster estimator
 # follows the actuator lag and the disturbance more eagerly, and these are exactly
 # the dynamics the model leaves out.
 #
@@ -178,19 +239,32 @@ variants = {"none": {}, "leakage 0.2": {"leakage": 0.2}, "leakage 1.0": {"leakag
             "e-modification 1.0": {"e_modification": 1.0}}
 print(f"{'modification':<30} {'max|theta_hat|':>14} {'RMS e':>8} {'residual est.':>14} "
       f"{'verdict':>8}")
+modified = {}
 for name, changes in variants.items():
     audit = audit_plant(Configuration(gamma1=64.0, gamma2=24.0, **changes), "hidden")
     run = audit.trajectory
-    print(f"{name:<30} {np.nanmax(np.abs(run.theta_hat)):>14.3f} "
-          f"{rms_tracking_error(run):>8.4f} "
+    modified[name] = (np.nanmax(np.abs(run.theta_hat)), rms_tracking_error(run),
+                      audit.monitors[0].value / audit.thresholds.residual_estimate,
+                      audit.justified)
+    print(f"{name:<30} {modified[name][0]:>14.3f} {modified[name][1]:>8.4f} "
           f"{audit.monitors[0].value:>14.4f} {'ok' if audit.justified else 'revise':>8}")
+cut = 1 - modified["leakage 1.0"][0] / modified["none"][0]
+ratios = [v[2] for v in modified.values()]
+claim(f"strong leakage cuts the largest estimate by {100 * cut:.0f} %", 0.2 < cut < 0.35,
+      unmodified=modified["none"][0], leakage=modified["leakage 1.0"][0])
+claim("projection keeps every estimate within its bound (to the integrator's 1e-6)",
+      modified["projection |theta_hat| <= 0.5"][0] <= 0.5 + 1e-6)
+claim(f"in every variant the residual estimate is {min(ratios):.1f} to {max(ratios):.1f} "
+      "times its threshold, and the verdict is revise",
+      min(ratios) > 2 and not any(v[3] for v in modified.values()))
 
 # %% [markdown]
 # This is the high-gain hidden plant of point 3 ($\Gamma$ 16 times the lesson's).
 # Leakage and projection hold the estimates down: projection by construction, a
-# strong leakage by a third. The tracking error improves a little. The e-modification
-# at this setting changes almost nothing. In every variant the residual estimate
-# stays two to four times its threshold and the verdict stays *revise*. The actuator
+# strong leakage by about a quarter (the claim above gives the figure). The
+# e-modification at this setting changes little. In every variant the residual
+# estimate stays well above its threshold (the claim gives the range) and the verdict
+# stays *revise*. The actuator
 # and the disturbance are still outside the model class, and no change to the
 # adaptive law puts them in.
 #
@@ -204,6 +278,7 @@ for name, changes in variants.items():
 window = 2000  # samples: 2 s at dt = 1e-3
 fig, ax = plt.subplots(figsize=(8, 3.5), layout="constrained")
 threshold = audit_plant(Configuration(), "matched").thresholds.residual_estimate
+late_range = {}
 for run in (case.matched, case.hidden):
     error = prediction_error(run)
     running = np.sqrt(np.convolve(error**2, np.ones(window) / window, mode="valid"))
@@ -212,6 +287,7 @@ for run in (case.matched, case.hidden):
     alarm = running > threshold
     quiet_from = times[np.flatnonzero(alarm)[-1]] if alarm[-1] == 0 else None
     late = times > 8.0  # after the start-up transient
+    late_range[run.scenario.value] = (running[late].min(), running[late].max())
     print(f"{run.scenario.value:>8}: "
           + (f"quiet from t = {quiet_from:.1f} s on" if quiet_from is not None else
              "alarmed to the end")
@@ -222,6 +298,10 @@ ax.set(xlabel="time [s]", ylabel="RMS prediction error, 2 s window",
        title="A supervisor watching the nominal model's prediction error")
 ax.legend()
 plt.show()
+claim("after the start-up transient (8 s) the hidden plant's running prediction error "
+      "stays above the matched plant's everywhere",
+      late_range["hidden"][0] > late_range["matched"][1],
+      hidden_lowest=late_range["hidden"][0], matched_highest=late_range["matched"][1])
 
 # %% [markdown]
 # In a hybrid design, this flag would hand control to a mechanism built for the
@@ -239,5 +319,8 @@ plt.show()
 # 4. Leakage, projection and e-modification bound the estimates, but the audit still
 #    says *revise*.
 # 5. A supervisor watching the nominal model's prediction error separates the two
-#    plants once the start-up transient has passed. Detection belongs to the architecture, not to the
-#    adaptive law.
+#    plants once the start-up transient has passed. Detection belongs to the
+#    architecture, not to the adaptive law.
+
+# %%
+claims_summary()

@@ -206,8 +206,9 @@ if result.status == "ok":
 #
 # ## Summary
 #
-# * Every port reproduces the lesson's figures, 0.038922 and 0.045067, and the
-#   library's trajectory to about `1e-9` or better.
+# * Every port reproduces the figures the lesson's programs print when run, 0.038922
+#   and 0.045067 (the lesson's text does not print them), and the library's
+#   trajectory to about `1e-9` or better.
 # * The remaining differences are explained. Fixed-step RK4 is accurate to the fourth
 #   power of its step (halving the step divides the error by 16), and adaptive methods
 #   to their tolerance.

@@ -1,0 +1,104 @@
+"""Claims: a false statement stops the notebook; prose numbers come from the outputs."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import nbformat
+import pytest
+
+from adaptive_audit.claims import ClaimError, claim, ledger, reset, summary
+
+ROOT = Path(__file__).resolve().parent.parent
+
+#: Lesson notebooks whose prose has been brought under claims (issue: teaching truth);
+#: the others follow, and join this list as they do.
+CLAIMED = ("09_case_study",)
+
+
+def test_a_claim_that_holds_is_printed_with_its_values(capsys):
+    reset()
+    made = claim("the hidden plant tracks worse", 0.045 > 0.039, hidden=0.045067,
+                 matched=0.038922)
+    assert "claim holds: the hidden plant tracks worse  [hidden = 0.04507, matched = 0.03892]" \
+        in capsys.readouterr().out
+    assert ledger() == (made,)
+    assert summary() == "1 claim(s) in this notebook, all holding"
+
+
+def test_a_false_claim_raises_with_the_statement_and_values():
+    reset()
+    with pytest.raises(ClaimError, match=r"claim does not hold: the error falls  \[rms = 0.3\]"):
+        claim("the error falls", False, rms=0.3)
+    assert ledger() == ()
+
+
+def test_a_planted_false_claim_fails_the_notebook(tmp_path):
+    """What nbval and ``make notebooks`` see when a sentence stops being true."""
+    from nbclient import NotebookClient
+    from nbclient.exceptions import CellExecutionError
+
+    notebook = nbformat.v4.new_notebook(cells=[
+        nbformat.v4.new_markdown_cell("The error falls by a third."),
+        nbformat.v4.new_code_cell("from adaptive_audit.claims import claim\n"
+                                  "before, after = 1.389, 1.009\n"
+                                  "claim('the error falls by a third', "
+                                  "abs(1 - after / before - 1 / 3) < 0.02, "
+                                  "before=before, after=after)")])
+    client = NotebookClient(notebook, timeout=120, kernel_name="python3",
+                            resources={"metadata": {"path": str(tmp_path)}})
+    with pytest.raises(CellExecutionError) as raised:
+        client.execute()
+    assert "ClaimError" in str(raised.value)
+    assert "claim does not hold: the error falls by a third  [before = 1.389, after = 1.009]" \
+        in str(raised.value)
+
+
+_NUMBER = re.compile(r"(?<![\w.$\\^_{])(\d+\.\d+)(?![\w.])")
+
+
+def _prose_numbers(source: str) -> set[str]:
+    """Decimal numbers in a markdown cell's prose (math between $...$ left out)."""
+    text = re.sub(r"\$\$.*?\$\$|\$[^$]*\$", " ", source, flags=re.S)
+    text = re.sub(r"`[^`]*`", " ", text)
+    return set(_NUMBER.findall(text))
+
+
+def _outputs(notebook: nbformat.NotebookNode) -> str:
+    parts = []
+    for cell in notebook.cells:
+        if cell.cell_type == "code":
+            parts.append(cell.source)  # a configured input (tau = 0.05) counts as shown
+            for output in cell.get("outputs", []):
+                parts.append(str(output.get("text", "")))
+                parts.append(str(output.get("data", {}).get("text/plain", "")))
+    return "\n".join(parts)
+
+
+@pytest.mark.parametrize("name", CLAIMED)
+def test_every_prose_number_is_backed_by_an_output(name):
+    notebook = nbformat.read(ROOT / "lessons" / f"{name}.ipynb", as_version=4)
+    shown = _outputs(notebook)
+    missing = sorted(n for cell in notebook.cells if cell.cell_type == "markdown"
+                     for n in _prose_numbers(cell.source) if n not in shown)
+    assert not missing, f"{name}: prose numbers no output backs: {missing}"
+
+
+@pytest.mark.parametrize("name", CLAIMED)
+def test_the_notebook_ends_with_its_claims_summary(name):
+    notebook = nbformat.read(ROOT / "lessons" / f"{name}.ipynb", as_version=4)
+    last = [c for c in notebook.cells if c.cell_type == "code"][-1]
+    text = "".join(o.get("text", "") for o in last.outputs)
+    match = re.search(r"(\d+) claim\(s\) in this notebook, all holding", text)
+    assert match and int(match.group(1)) >= 10, text
+
+
+def test_the_prose_number_check_catches_a_hand_typed_number():
+    notebook = nbformat.v4.new_notebook(cells=[
+        nbformat.v4.new_markdown_cell("The error is 0.0308 at $k = 2.5$."),
+        nbformat.v4.new_code_cell("print(0.0307)")])
+    notebook.cells[1].outputs = [nbformat.v4.new_output("stream", text="0.0307\n")]
+    shown = _outputs(notebook)
+    assert _prose_numbers(notebook.cells[0].source) == {"0.0308"}
+    assert "0.0308" not in shown
