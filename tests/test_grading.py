@@ -272,8 +272,10 @@ def test_the_sandbox_held(batch):
     assert "gaierror" in errors or "OSError" in errors
     write = json.loads((out / "results" / "cheat_write.ipynb.json").read_text())
     # the checkout and the submissions are not in the kernel's file system at all: the
-    # one is a read-only folder there (above the environment), the other absent
-    assert sum("FileNotFoundError" in e or "Read-only file system" in e
+    # checkout is an empty folder there (above the environment; read-only, or root's
+    # under a root grader when it lies below /tmp), the submissions are absent
+    assert sum(any(word in e for word in ("FileNotFoundError", "Read-only file system",
+                                          "PermissionError"))
                for e in write["cell_errors"]) == 2
     assert not (ROOT / "pwned.txt").exists()
     assert tree_digest(subs) == before  # submitted files are never modified
