@@ -15,7 +15,6 @@ and to the limits in :data:`LIMITS`.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 
 import nbformat
@@ -299,11 +298,6 @@ for host in (('1.1.1.1', 53), ('10.0.0.1', 80), ('pypi.org', 443)):
     }
 
 
-def control(solution_cells: str) -> str:
-    """A control submission: a correct Problem 2 for its own variant."""
-    return notebook(solution_cells)
-
-
 GOOD_P2 = """
 from adaptive_audit.exercises import parameters
 p = parameters(2, EXERCISE_PARAMETERS)
@@ -315,4 +309,4 @@ def radius(delta_bar, k, epsilon):
 """
 
 __all__ = ["LIMITS", "SECRET_NAME", "SECRET_VALUE", "Attack", "corpus", "notebook",
-           "GOOD_P2", "json"]
+           "GOOD_P2"]

@@ -27,29 +27,12 @@ from adaptive_audit.grading.assign import assign
 from adaptive_audit.grading.grader import GradeSettings, discover, grade_submissions
 from adaptive_audit.grading.roster import Student, read_roster, variant_parameters
 from adaptive_audit.grading.sandbox import sandbox_available
+from hostile_corpus import GOOD_P2, notebook
 
 ROOT = Path(__file__).resolve().parent.parent
 IN_CI = bool(os.environ.get("CI"))
 FAST = GradeSettings(jobs=2, timeout=90, cell_timeout=8, memory_mb=3072, pdf=False)
 TOTAL = sum(p.points for p in problems())
-
-GOOD_P2 = """
-from adaptive_audit.exercises import parameters
-p = parameters(2, EXERCISE_PARAMETERS)
-rho = p["delta_bar"] / (2 * p["epsilon"] * (p["k"] - p["epsilon"] / 2)) ** 0.5
-def best_epsilon(k):
-    return k
-def radius(delta_bar, k, epsilon):
-    return delta_bar / (2 * epsilon * (k - epsilon / 2)) ** 0.5
-"""
-
-
-def notebook(*sources: str) -> str:
-    cells = [nbformat.v4.new_code_cell("EXERCISE_PARAMETERS = {}")]
-    cells[0].metadata["tags"] = ["parameters"]
-    cells += [nbformat.v4.new_code_cell(s) for s in sources]
-    return nbformat.writes(nbformat.v4.new_notebook(cells=cells))
-
 
 def tree_digest(folder: Path) -> str:
     digest = hashlib.sha256()
