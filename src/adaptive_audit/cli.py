@@ -107,7 +107,13 @@ def _parser() -> argparse.ArgumentParser:
     grade.add_argument("--cell-timeout", type=float, default=120.0, metavar="S",
                        help="time limit per cell in seconds (default: 120)")
     grade.add_argument("--memory", type=int, default=4096, metavar="MB",
-                       help="memory limit per process in MiB (default: 4096)")
+                       help="memory of one submission's kernel, all its processes together "
+                            "where a cgroup can be made, else per process, in MiB "
+                            "(default: 4096)")
+    grade.add_argument("--processes", type=int, default=128, metavar="N",
+                       help="processes one submission's kernel may have (default: 128)")
+    grade.add_argument("--tmpfs", type=int, default=512, metavar="MB",
+                       help="the kernel's writable space in MiB (default: 512)")
     grade.add_argument("--roster", type=Path, metavar="roster.csv",
                        help="names for the gradebook, and a row for each student who "
                             "submitted nothing")
@@ -264,6 +270,7 @@ def _grade(args: argparse.Namespace) -> int:
 
     settings = GradeSettings(jobs=args.jobs, timeout=args.timeout,
                              cell_timeout=args.cell_timeout, memory_mb=args.memory,
+                             processes=args.processes, tmpfs_mb=args.tmpfs,
                              pdf=not args.no_pdf, reveal=args.reveal)
     roster = read_roster(args.roster) if args.roster else ()
     _check_writable_directory(args.out, "--out")
