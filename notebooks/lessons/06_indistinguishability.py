@@ -15,12 +15,16 @@
 # Suppose the admitted plant class contains two systems, $P_1$ and $P_2$. They
 # produce the same measured history on $[0, T]$, and then need *opposite* control
 # to stay stable. At time $T$ the controller knows the same thing about both, so it
-# must act the same way on both, and that action cannot be right for both. A
-# guarantee for every plant in the class is impossible. Structural assumptions are
-# what exclude such pairs.
+# must act the same way on both, and that action cannot be right for both. What this
+# proves is limited, and worth stating exactly (below): no causal controller can make
+# $|x|$ decrease *right after* the change in both plants. It does not prove that no
+# controller can eventually stabilise both: a Nussbaum gain survives a single sign
+# flip (notebook 04), at the price of extra assumptions and large transients (Xie and
+# Guo's work on the limits of adaptive feedback makes such impossibility statements
+# rigorous for whole classes). Structural assumptions are what exclude such pairs.
 #
-# **You will** build such a pair, run three causal controllers on it, and check that
-# each one fails at least one of the plants.
+# **You will** build such a pair, run three fixed-sign causal controllers on it, and
+# check that each one fails at least one of the plants.
 #
 # **You will learn** which structural assumptions of Section 3 rule out
 # indistinguishable pairs, and why learning-based controllers face the same limit.
@@ -31,6 +35,7 @@
 import matplotlib.pyplot as plt
 import numpy as np
 
+from adaptive_audit.claims import claim, summary
 from adaptive_audit.indistinguishability import CONTROLLERS, PLANTS, simulate_plant_pair
 
 # %% [markdown]
@@ -61,9 +66,10 @@ print(f"{'controller':<20} {'max |x1 - x2| on [0, T]':>24} {'P1':>10} {'P2':>10}
 for name, run in runs.items():
     outcome = ["diverges" if d else "stable" for d in run.diverged]
     print(f"{name:<20} {run.history_gap:>24.1e} {outcome[0]:>10} {outcome[1]:>10}")
-assert all(run.history_gap == 0.0 for run in runs.values())
-assert all(any(run.diverged) for run in runs.values())
-print("every controller sees identical histories on [0, T], and every one fails a plant")
+claim("every controller sees identical histories on [0, T]",
+      all(run.history_gap == 0.0 for run in runs.values()))
+claim("every one of the three fails at least one plant",
+      all(any(run.diverged) for run in runs.values()))
 
 # %%
 fig, axes = plt.subplots(1, 3, figsize=(12, 3.5), sharey=True, layout="constrained")
@@ -90,6 +96,27 @@ plt.show()
 # controller searches. No finite horizon of data rules out a change that has not
 # happened yet.
 #
+# **What holds for every causal controller.** At $T$ both plants have the same state
+# $x(T) \ne 0$ and receive the same input $u(T)$ (it depends on the common history;
+# assume $u$ right-continuous). Then $\tfrac{d}{dt}\tfrac12 x^2 = x(ax + u)$ in $P_1$ and
+# $x(ax - u)$ in $P_2$, whose sum is $2ax^2 > 0$ for $a > 0$: in at least one plant
+# $|x|$ grows right after $T$, whatever the controller. The three runs show it:
+
+# %%
+after = {}
+for name, run in runs.items():
+    just = np.searchsorted(run.time, run.switch_time + 1e-3)
+    x1, x2 = run.x1[just], run.x2[just]
+    if np.isnan(x1) or np.isnan(x2):
+        print(f"{name:<20} both plants had already escaped before T")
+        continue
+    after[name] = (x1 * (1.0 * x1 + run.u1[just]), x2 * (1.0 * x2 - run.u2[just]))
+    print(f"{name:<20} d(x^2/2)/dt just after T: P1 {after[name][0]:+.3g}, "
+          f"P2 {after[name][1]:+.3g}")
+claim("for each controller that reaches T, |x| grows right after T in at least one plant",
+      len(after) == 2 and all(max(v) > 0 for v in after.values()),
+      controllers_reaching_T=len(after))
+#
 # ## What excludes such pairs
 #
 # The guarantee returns as soon as the admitted class excludes the pair:
@@ -112,5 +139,10 @@ plt.show()
 #   information at $T$. If they then need opposite actions, one of them fails.
 # * All three controllers above fail at least one plant, with identical histories
 #   up to $T$.
-# * Universal adaptation is impossible without structural assumptions; the
-#   assumptions are what rule such pairs out.
+# * No causal controller makes $|x|$ decrease right after the change in both plants
+#   ($x(ax+u) + x(ax-u) = 2ax^2 > 0$). Eventual stabilisation of both is not excluded
+#   by this pair (a Nussbaum gain achieves it for one flip); guarantees for a class
+#   come from structural assumptions that rule such pairs out.
+
+# %%
+summary()

@@ -121,8 +121,9 @@ check(8, globals())
 
 # %% [markdown] tags=["solution"]
 # **Solution.** $a\bar x = b\bar x^3$ gives $b = a/\bar x^2$. At $x = \bar x$ both plants
-# need the same input $u = -a\bar x$ to stay put, and produce the same data: no finite
-# record of a regulated run distinguishes them. They differ away from $\bar x$
+# need the same input $u = -a\bar x$ to stay put, and produce the same data: the
+# record of a run held at $\bar x$ does not distinguish them (a transient toward
+# $\bar x$ does; only the regulated steady state is uninformative). They differ away from $\bar x$
 # (`difference` vanishes only at $0$ and $\pm\bar x$), so an experiment must move the
 # state. Simulated: the same input holds both at $\bar x$; a step of the input separates
 # them.
