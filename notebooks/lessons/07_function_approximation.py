@@ -108,11 +108,22 @@ print(f"diverged: {outside_run.diverged} at t = {outside_run.divergence_time:.2f
 # so the state is never asked to leave $\Omega$.
 
 # %%
+from adaptive_audit.claims import claim, summary
+
 governed = simulate_rbf_control(plant, network, reference_amplitude=3.0, governor_radius=1.8)
 late = governed.time > 30
 print(f"diverged: {governed.diverged};  stayed in Omega: {bool(governed.inside.all())};  "
       f"max |x| = {np.nanmax(np.abs(governed.x)):.3f};  max |x - r_s| over 30-40 s = "
       f"{np.max(np.abs(governed.error[late])):.4f}")
+squashed = 1.8 * np.tanh(3.0 / 1.8)
+claim("the governed reference never exceeds 1.8 tanh(3/1.8) in magnitude",
+      squashed < 1.8, largest_reference=squashed)
+claim("in this run the governed state stays in Omega and does not diverge",
+      bool(governed.inside.all()) and not governed.diverged,
+      max_abs_x=np.nanmax(np.abs(governed.x)))
+claim("the ungoverned loop escapes within its first 5 s",
+      outside_run.diverged and outside_run.divergence_time < 5,
+      escape_time=outside_run.divergence_time)
 
 # %%
 fig, ax = plt.subplots(figsize=(8, 3.8), layout="constrained")
@@ -126,8 +137,16 @@ ax.legend(fontsize="small", loc="lower left")
 plt.show()
 
 # %% [markdown]
-# The governor trades tracking of the requested reference for a guarantee that
-# holds. The closed loop tracks what the network can certify, not what was asked.
+# The governor trades tracking of the requested reference for staying where the
+# network is trained. What this shows is a simulation, not a guarantee. A guarantee
+# needs an invariance argument: $|r_s| \le R\tanh(A/R) < 2$, and a tracking-error
+# bound that keeps $|x - r_s|$ below the margin $2 - R\tanh(A/R)$ for all time; but
+# that bound is derived assuming $x \in \Omega$, so the argument must be closed by a
+# barrier or an invariant set (e.g. a Lyapunov level set contained in $\Omega$ and
+# $r_s$ chosen inside it), which this notebook does not do. Note also that the
+# ungoverned loop escapes early, within its first 5 s, when the weights have had
+# little time to learn: its escape may mix "outside $\Omega$" with the learning
+# transient, and a run from pre-trained weights would separate the two.
 #
 # ## Summary
 #
@@ -141,3 +160,6 @@ plt.show()
 #   governor, state constraints, or a backup controller. That is the answer to
 #   Problem 6. The structure, in the domain, the features and the input channel, is
 #   still assumed, only in a different place.
+
+# %%
+summary()

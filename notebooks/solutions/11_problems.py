@@ -349,14 +349,17 @@ check(6, globals())
 # Lyapunov inequality uses that bound, so it holds only while the state stays there,
 # and nothing in the adaptive law keeps it there. A reference of amplitude 3 drives the
 # state out, the network's features vanish, the cubic term wins and the loop escapes.
-# A reference governor that clips the reference to $|r| \le 1.8$ keeps the state inside.
+# A reference governor that squashes the reference to $R\tanh(r/R)$ with $R = 1.8$
+# (here never beyond $1.8\tanh(3/1.8)$, printed below) keeps the state inside in this
+# run; a guarantee needs an invariance argument (notebook 07).
 
 # %% tags=["solution"]
 governed = simulate_rbf_control(rbf_unknown_function, network,
                                 reference_amplitude=p6["reference_amplitude"],
                                 governor_radius=governor_radius)
 print(f"ungoverned: escapes at t = {escape_time:.3f} s; governed: diverged {governed.diverged}, "
-      f"max |x| = {np.max(np.abs(governed.x)):.3f}")
+      f"max |x| = {np.max(np.abs(governed.x)):.3f}; largest governed reference "
+      f"{governor_radius * np.tanh(p6['reference_amplitude'] / governor_radius):.3f}")
 from adaptive_audit.approximation import best_weights
 
 weights, fit_error = best_weights(network, rbf_unknown_function)
