@@ -227,18 +227,28 @@ def audit_plant(config: Configuration | None = None,
                                     ("projection", cfg.projection_bound is not None)) if on]
     peak_command = float(np.nanmax(np.abs(run.commanded_input)))
     ratio = cfg.feedback_gain * cfg.actuator_time_constant
+    # every part of the plant the model leaves out, and its term in Delta
+    outside, terms = [], []
+    if hidden:
+        outside.append(f"the actuator tau z' = -z + u_c (tau = {cfg.actuator_time_constant:g} s)")
+        terms.append("(z - u_c)")
+    if cfg.disturbance_amplitude:
+        outside.append(f"d(t) = {cfg.disturbance_amplitude:g} "
+                       f"sin({cfg.disturbance_frequency:g} t)")
+        terms.append("d(t)")
+    if cfg.unmodeled_coefficient:
+        outside.append(f"the term {cfg.unmodeled_coefficient:g} {cfg.unmodeled_term} outside "
+                       "the basis")
+        terms.append(f"{cfg.unmodeled_coefficient:g} {cfg.unmodeled_term}")
+    if cfg.noise_amplitude:
+        outside.append(f"sensor noise of RMS {cfg.noise_amplitude:g}")
 
     answers = (
         AuditAnswer(1, QUESTIONS[0],
                     f"Known: the regressor phi(x) = [{basis}], the unit input gain, and r, r'. "
                     f"Unknown: theta1, theta2 (true {cfg.theta1:g}, {cfg.theta2:g})."
-                    + (f" Outside the model: the actuator tau z' = -z + u_c "
-                       f"(tau = {cfg.actuator_time_constant:g} s) and d(t) = "
-                       f"{cfg.disturbance_amplitude:g} sin({cfg.disturbance_frequency:g} t)."
-                       if hidden else
-                       (f" Outside the model: d(t) = {cfg.disturbance_amplitude:g} "
-                        f"sin({cfg.disturbance_frequency:g} t)."
-                        if cfg.disturbance_amplitude else " Nothing lies outside the model.")),
+                    + (f" Outside the model: {'; '.join(outside)}." if outside else
+                       " Nothing lies outside the model."),
                     {"theta1": cfg.theta1, "theta2": cfg.theta2, "basis": basis}),
         AuditAnswer(2, QUESTIONS[1],
                     "theta^T phi(x) enters x' through the input's own channel (matched)."
@@ -253,9 +263,11 @@ def audit_plant(config: Configuration | None = None,
                     f"the residual's work int e Delta dt = {residual_work:.3g}.",
                     {"identity_defect": defect, "residual_work": residual_work}),
         AuditAnswer(4, QUESTIONS[3],
-                    ("Delta = (z - u_c) + d(t)" if hidden else
-                     "Delta = d(t)" if cfg.disturbance_amplitude else
+                    (f"Delta = {' + '.join(terms)}" if terms else
                      "None: the plant lies in the model class, Delta = 0")
+                    + (f" (and sensor noise of RMS {cfg.noise_amplitude:g} on the measured x, "
+                       "which the controller sees but Delta does not hold)"
+                       if cfg.noise_amplitude else "")
                     + f": sup |Delta| = {whole:.3g} over the run, {steady:.3g} over the "
                     f"last {limits.window:g} s.",
                     {"residual_sup": whole, "residual_sup_window": steady}),

@@ -27,7 +27,7 @@ EQUATIONS = {
                 r"\tilde{\theta},\qquad \dot{V} = -k\,e^{2} + e\,\Delta$",
     # Section 11: the hidden actuator and the residual it leaves.
     "actuator": r"$\tau\,\dot{z} = -z + u_c,\qquad \dot{x} = \theta^{\top}\phi(x) + z + d(t)$",
-    "residual": r"$\Delta = (z - u_c) + d(t)$",
+    "residual": r"$\Delta = (z - u_c) + d(t) + c\,\psi(x)$",
     # Section 5: Young's inequality, the radius, and its value at the best epsilon.
     "young": r"$\dot{V} \leq -\left(k - \frac{\varepsilon}{2}\right)e^{2} + "
              r"\frac{\bar{\Delta}^{2}}{2\varepsilon} < 0\quad \mathrm{for}\quad |e| > \rho = "

@@ -69,7 +69,7 @@ def plot_estimates(trajectories: Sequence[Trajectory], ax: Any,
 
 def plot_residual(trajectories: Sequence[Trajectory], ax: Any,
                   labels: Sequence[str] | None = None) -> Any:
-    """Draw the residual ``Delta = (v - u_c) + d`` the nominal proof ignores."""
+    """Draw the residual ``Delta = (v - u_c) + d + c psi(x)`` the nominal proof ignores."""
     for index, t in enumerate(trajectories):
         ax.plot(t.time, t.residual, label=_label(t, labels[index] if labels else None))
     ax.set_xlabel("time [s]")
