@@ -704,7 +704,7 @@ def _compare_function(check: Check, answer: Answer, data: dict[str, Any], values
         return False, f"`{answer.name}` was not evaluated on every input", 0.0
     failures = []
     for arguments, want, out in zip(inputs, wants, outputs):
-        call = f"{answer.name}{tuple(arguments)}"
+        call = f"{answer.name}({', '.join(repr(a) for a in arguments)})"
         if out.get("status") != "ok":
             failures.append(f"{call} raised {out.get('value')}")
         elif out.get("type") != "number" or isinstance(out.get("value"), str):
