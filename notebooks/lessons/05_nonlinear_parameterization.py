@@ -30,6 +30,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import sympy as sp
 
+from adaptive_audit.claims import claim, summary
 from adaptive_audit.nonlinear_parameterization import (
     FUNCTIONS,
     mean_value_point,
@@ -47,14 +48,23 @@ from adaptive_audit.nonlinear_parameterization import (
 
 # %%
 theta, estimate = 2.0, 0.5
+states = (0.2, 0.5, 1.0, 1.5, 2.0)
+ratio = {}  # true multiplier / the one the controller can compute
 for name in ("sin", "exp"):
     f, df = FUNCTIONS[name]
     print(f"f = {name}(theta x):  {'x':>5} {'xi':>8} {'true multiplier':>16} "
           f"{'known df/dtheta(x, theta_hat)':>30}")
-    for x in (0.2, 0.5, 1.0, 1.5, 2.0):
+    for x in states:
         xi = mean_value_point(name, x, theta, estimate)
         assert abs(f(x, theta) - f(x, estimate) - df(x, xi) * (theta - estimate)) < 1e-10
+        ratio[name, x] = df(x, xi) / df(x, estimate)
         print(f"{'':<20} {x:>5} {xi:>8.4f} {df(x, xi):>16.4f} {df(x, estimate):>30.4f}")
+claim("for sin, the true multiplier has the opposite sign at x = 1.5 and x = 2",
+      ratio["sin", 1.5] < 0 and ratio["sin", 2.0] < 0)
+largest = max(ratio["exp", x] for x in states)
+claim("for exp the sign is right, and on these states the size is off by up to a factor "
+      "of about six", all(ratio["exp", x] > 0 for x in states) and 5.5 < largest < 7,
+      largest_ratio=largest)
 
 # %% [markdown]
 # The point $\xi$ moves with $x$, so no fixed estimate reproduces it. For $\sin$ the
@@ -111,6 +121,17 @@ for start, run in runs.items():
     at20 = run.theta_hat[np.searchsorted(run.time, 20.0)]
     print(f"{start:>12} {at20:>15.4f} {run.theta_hat[-1]:>16.4f} "
           f"{np.max(np.abs(run.error[late])):>17.2e} {np.max(np.abs(run.remainder)):>10.3f}")
+near, far, other = runs[1.8], runs[0.0], runs[4.0]
+claim("from 1.8 the estimate is within 1e-4 of theta by 20 s, with |R_2| below 0.02 "
+      "throughout", abs(near.theta_hat[np.searchsorted(near.time, 20.0)] - 2) < 1e-4
+      and np.max(np.abs(near.remainder)) < 0.02, max_R2=np.max(np.abs(near.remainder)))
+claim("from 0 the remainder reaches order one and is still above 0.05 after 30 s, and the "
+      "estimate ends at theta", np.max(np.abs(far.remainder)) > 0.9
+      and np.max(np.abs(far.remainder[far.time > 30])) > 0.05
+      and abs(far.theta_hat[-1] - 2) < 1e-3, max_R2=np.max(np.abs(far.remainder)),
+      after_30_s=np.max(np.abs(far.remainder[far.time > 30])))
+claim("from 4 the estimate moves away from theta and ends beyond 10",
+      other.theta_hat[-1] > 10, theta_hat_100s=other.theta_hat[-1])
 
 # %%
 fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 6), sharex=True, layout="constrained")
@@ -125,10 +146,11 @@ bottom.set(xlabel="time [s]", ylabel="|R_2|", title="The Taylor remainder the pr
 plt.show()
 
 # %% [markdown]
-# From 1.8 the law converges within seconds, and the remainder stays two orders below
-# the signals. From 0 the remainder is of order one for tens of seconds. The error
-# stays large and $\hat\theta$ wanders before it finds the basin of $\theta = 2$. From 4
-# the estimate never comes back: wherever $\cos(\hat\theta x)$ changes sign along the
+# From 1.8 the law converges within seconds, and the remainder stays below 0.02, far
+# below the signals (of order one). From 0 the remainder reaches order one and is
+# still about a tenth after 30 s; the error stays large and $\hat\theta$ wanders before it
+# finds the basin of $\theta = 2$. From 4 the estimate never comes back, and moves
+# further away: wherever $\cos(\hat\theta x)$ changes sign along the
 # trajectory, the gradient can point away from $\theta$, and here it does. The law
 # converges *locally*, so a design built on it must keep $\hat\theta$ inside a region
 # where $|R_2|$ is bounded: projection onto a known interval around $\theta$, for
@@ -142,5 +164,8 @@ plt.show()
 # * Adapting on the local linearization leaves $\dot V = -ke^2 + eR_2$, with a
 #   second-order remainder $R_2$.
 # * The local law works near $\theta$, is slow and erratic farther away, and can
-#   diverge. Its guarantee is local and needs the estimate kept in a region where the
-#   remainder is bounded.
+#   run away from $\theta$. Its guarantee is local and needs the estimate kept in a
+#   region where the remainder is bounded.
+
+# %%
+summary()
