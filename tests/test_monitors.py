@@ -1,0 +1,101 @@
+"""The online monitors: identification in the loop from measured signals (issue 17)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from adaptive_audit import Configuration, simulate
+from adaptive_audit.audit import AuditThresholds
+from adaptive_audit.monitors import (
+    FILTER_BANDWIDTH,
+    VariantRanges,
+    calibrate_monitors,
+    causal_filter,
+    identify_plant,
+    monitor_window,
+    truncate,
+)
+
+
+def test_matched_plant_is_identified_exactly():
+    """In the model class (M1) holds with tau = 0 and w = 0: the fit returns the
+    configuration's theta (the expected values are the plant's, not the code's)."""
+    for theta in ((0.8, -0.4), (1.1, -0.25)):
+        run = simulate(Configuration(theta1=theta[0], theta2=theta[1]), "matched")
+        found = identify_plant(run)
+        assert found.theta == pytest.approx(theta, abs=1e-5)
+        assert abs(found.lag) < 1e-5 and found.unexplained < 1e-5
+        assert 0 < found.excitation <= 1
+
+
+@pytest.mark.parametrize("tau", [0.05, 0.12, 0.2])
+def test_actuator_lag_is_estimated(tau):
+    """First order in tau: z - u_c ~ -tau u_c', so tau_hat is within 10 % of tau."""
+    found = identify_plant(simulate(Configuration(actuator_time_constant=tau,
+                                                  disturbance_amplitude=0.0), "hidden"))
+    assert found.lag == pytest.approx(tau, rel=0.1)
+
+
+def test_a_disturbance_is_left_unexplained():
+    """Hand calculation: F(s) = 100/(s + 10)^2 has gain 100/116 at 4 rad/s, so the
+    filtered d = 0.08 sin 4t has RMS 0.08 * 100/116 / sqrt(2) = 0.0488 over a
+    window of whole periods."""
+    found = identify_plant(simulate(Configuration(disturbance_amplitude=0.08), "matched"))
+    gain = FILTER_BANDWIDTH**2 / (FILTER_BANDWIDTH**2 + 4.0**2)
+    assert found.unexplained == pytest.approx(0.08 * gain / math.sqrt(2), rel=0.03)
+    assert abs(found.lag_ratio) < 0.01          # the reference-made instruments ignore d
+
+
+def test_the_filter_is_causal():
+    rng = np.random.default_rng(3)
+    values = rng.normal(size=2000)
+    changed = values.copy()
+    changed[1500:] += 10.0
+    a = causal_filter(values, 1e-3, [100.0], [1.0, 20.0, 100.0])
+    b = causal_filter(changed, 1e-3, [100.0], [1.0, 20.0, 100.0])
+    np.testing.assert_array_equal(a[:1500], b[:1500])
+    assert not np.allclose(a[1500:], b[1500:])
+
+
+def test_window_is_one_reference_period_after_settling():
+    start, end = monitor_window(Configuration())
+    assert (start, end) == pytest.approx((20.0 - 4 * math.pi, 20.0))
+    with pytest.raises(ValueError, match="must last at least 27.9 s"):
+        monitor_window(Configuration(reference_frequency=0.3))
+
+
+def test_truncation_matches_a_shorter_run():
+    long = simulate(Configuration(final_time=25.0), "hidden")
+    short = simulate(Configuration(final_time=20.0), "hidden")
+    cut = truncate(long, 20.0)
+    assert cut.time[-1] == pytest.approx(20.0)
+    np.testing.assert_allclose(cut.x, short.x, atol=1e-8)
+
+
+def test_default_thresholds_follow_the_calibration_rule():
+    """AuditThresholds' defaults are 1.5 x the largest of 20 matched variants (seed 0),
+    rounded up to two significant digits: recomputed here, so a change of the
+    monitors that moves the calibration fails this test until the defaults follow."""
+    calibration = calibrate_monitors()
+    assert calibration.false_alarm_bound == pytest.approx(1 / 21)
+
+    def round_up(value: float) -> float:
+        digits = 1 - math.floor(math.log10(value))
+        return math.ceil(value * 10**digits) / 10**digits
+
+    defaults = AuditThresholds()
+    assert defaults.unexplained_residual == pytest.approx(
+        round_up(calibration.unexplained_threshold))
+    assert defaults.drift == pytest.approx(round_up(calibration.drift_threshold))
+    # the lag the monitor reads in plants without one is far below the 0.1 rule
+    assert calibration.lag_spread < defaults.bandwidth_ratio / 2
+
+
+def test_bad_ranges_are_refused():
+    with pytest.raises(ValueError, match="range `theta1` must be two finite numbers"):
+        VariantRanges(theta1=(1.0, 0.5))
+    with pytest.raises(ValueError, match="`margin` must be a number >= 1"):
+        calibrate_monitors(margin=0.5)
