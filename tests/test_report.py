@@ -31,10 +31,11 @@ IN_CI = bool(os.environ.get("CI"))
 SETTINGS = ReportSettings(tau_values=(0.02, 0.12, 0.3), gamma_scales=(0.5, 1.0, 4.0),
                           feedback_gains=(2.0, 3.0, 8.0), ports=("c++",))
 
-SECTIONS = ("1. Verdict", "2. Model class and controller", "3. The seven questions",
-            "4. Case study", "5. Sweeps", "6. Analytic ultimate bound",
-            "7. Robust modifications", "8. Failure modes", "9. Four-language comparison",
-            "10. Configuration, solver and versions")
+SECTIONS = ("1. Verdict", "2. Assumptions register", "3. Monitor calibration and screens",
+            "4. Model class and controller", "5. The seven questions",
+            "6. Case study", "7. Sweeps", "8. Analytic ultimate bound",
+            "9. Robust modifications", "10. Failure modes", "11. Four-language comparison",
+            "12. Configuration, solver and versions")
 
 
 class _Page(HTMLParser):
@@ -100,7 +101,7 @@ def test_build_writes_every_file_and_reports_progress(built):
     assert all(path.stat().st_size > 10_000 for path in build.paths.values())
     assert not build.cached
     started = [line for line in lines if line.endswith("...") and line.startswith("[")]
-    assert len(started) == 7 and started[0].startswith("[1/7]")
+    assert len(started) == 8 and started[0].startswith("[1/8]")
     assert not list(build.paths["html"].parent.glob(".*.tmp"))
 
 
@@ -113,8 +114,6 @@ def test_every_tagged_number_is_the_evidence_it_names(built):
         if raw == "none":
             assert stored is None and text == "–", key
             continue
-        if key.endswith("inside_share"):
-            stored = 100 * stored  # shown as a percentage
         assert float(raw) == pytest.approx(stored, rel=1e-12, abs=1e-15), key
         # The printed text is the value rounded to the digits it shows.
         mantissa = text.lower().split("e")[0]
@@ -143,6 +142,22 @@ def test_case_study_figures_match_the_lesson_and_a_fresh_run(built):
                 monitor.value, rel=1e-9)
 
 
+def test_screens_and_calibration_are_in_the_report(built):
+    """Issue 17: the verdict over randomized plants, read back from the PDF's text."""
+    pypdf = pytest.importorskip("pypdf")
+    build, _, _ = built
+    screens = build.evidence.data["screens"]
+    assert screens["matched"]["conclusions"] == {"justified": 20}
+    assert screens["actuator"]["named"]["1"] == 20
+    assert screens["disturbance"]["conclusions"] == {"robust modification needed": 20}
+    assert screens["disturbance"]["named"]["5"] == 20
+    reader = pypdf.PdfReader(build.paths["pdf"])
+    text = re.sub(r"\s+", " ", " ".join(page.extract_text() for page in reader.pages))
+    for phrase in ("stated false-alarm rate", "Known relative degree", "Recommended change",
+                   "simulation-only evidence"):
+        assert phrase in text, phrase
+
+
 def test_verdicts_are_the_audits(built):
     build, _page, _ = built
     html = build.paths["html"].read_text(encoding="utf-8")
@@ -159,12 +174,16 @@ def test_ultimate_bound_rows_are_delta_bar_over_k(built):
     for index, row in enumerate(rows):
         if row["plant"] != "hidden":
             continue
-        # Independent: one run at this k, its steady sup |Delta|, then rho = Delta_bar / k.
+        # Independent: one run at this k; the bound assumed before the run is
+        # tau sup|u_c'| (a first-order lag) + |A_d| over the last reference period.
         run = simulate(Configuration(feedback_gain=row["k"]), "hidden")
-        bar = residual_bound(run, 5.0)
+        tail = run.time >= 20.0 - 4 * np.pi
+        rate = np.gradient(run.commanded_input, run.time)[tail]
+        bar = 0.12 * np.max(np.abs(rate)) + 0.08
         assert _value(page, f"ultimate_bound.rows.{index}.radius") == pytest.approx(
-            bar / row["k"], rel=1e-5)
-        assert row["decreasing_outside"]
+            bar / row["k"], rel=1e-3)
+        assert row["measured_residual"] <= bar
+        assert row["decreasing_outside"] is not False  # True, or None where vacuous
     # Problem 2's figure from the same formula: Delta_bar = 0.2, k = 4 gives 0.05.
     from adaptive_audit.metrics import ultimate_bound_radius
     assert ultimate_bound_radius(0.2, 4.0) == pytest.approx(0.05)

@@ -35,7 +35,7 @@ basis = ["x", "sin(x)"]
 projection_bound = 2.0
 
 [thresholds]
-residual_estimate = 0.05
+unexplained_residual = 0.05
 window = 4
 
 [sweeps]
@@ -49,7 +49,7 @@ ports = ["c++", "java"]
     settings = load_report_settings(path)
     assert settings.configuration == Configuration(theta1=1.2, actuator_time_constant=0.05,
                                                    basis=("x", "sin(x)"), projection_bound=2.0)
-    assert settings.thresholds.residual_estimate == 0.05 and settings.thresholds.window == 4
+    assert settings.thresholds.unexplained_residual == 0.05 and settings.thresholds.window == 4
     assert settings.tau_values == (0.01, 0.1) and settings.feedback_gains == (3,)
     assert settings.ports == ("c++", "java")
     again = settings_from_mapping(settings.as_dict())
@@ -62,8 +62,8 @@ ports = ["c++", "java"]
     ("[configuration]\nfeedback_gain = -1", r"\[configuration\] `feedback_gain`"),
     ("[configuration]\nfeedback_gain = \"fast\"", r"\[configuration\] `feedback_gain`"),
     ("[thresholds]\nresidual = 0.1", r"\[thresholds\] unknown key `residual`; allowed: window"),
-    ("[thresholds]\ndrift_rate = 0",
-     r"\[thresholds\] threshold `drift_rate` must be a positive number; got 0"),
+    ("[thresholds]\ndrift = 0",
+     r"\[thresholds\] threshold `drift` must be a positive number; got 0"),
     ("[sweeps]\ntau = [0.1]", r"\[sweeps\] unknown key `tau`; allowed: actuator_time_constant"),
     ("[sweeps]\nfeedback_gain = 3", r"\[sweeps\] feedback_gain = 3: give a list"),
     ("[sweeps]\nfeedback_gain = []", r"\[sweeps\] feedback_gain: give a non-empty list"),

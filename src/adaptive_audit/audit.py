@@ -468,7 +468,8 @@ def audit_plant(config: Configuration | None = None,
                     {"robust_modifications": ", ".join(active) or "none",
                      "peak_command": peak_command,
                      "within_actuator_limit": peak_command <= limits.actuator_limit,
-                     "k_tau": ratio, "k_tau_identified": ident.lag_ratio}),
+                     "k_tau": ratio, "k_tau_identified": ident.lag_ratio,
+                     "tau_identified": ident.lag}),
         AuditAnswer(7, QUESTIONS[6],
                     f"Online over {window_text}: "
                     + "; ".join(f"{m.name} {m.value:.3g} (threshold {m.threshold:.2g}: "

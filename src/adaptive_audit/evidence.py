@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from adaptive_audit import __version__
-from adaptive_audit.audit import StructuralAudit, audit_plant
+from adaptive_audit.audit import ASSUMPTIONS, SCREENS, StructuralAudit, audit_plant, screen_audit
 from adaptive_audit.configuration import Configuration, Scenario
 from adaptive_audit.experiments import run_case_study
 from adaptive_audit.metrics import (
@@ -46,7 +46,7 @@ __all__ = ["Evidence", "ExperimentError", "STEPS", "collect_evidence", "code_fin
            "ROBUST_MODIFICATIONS"]
 
 #: Cache format; bump when the layout of :class:`Evidence` changes.
-CACHE_FORMAT = 1
+CACHE_FORMAT = 2
 
 #: The robust modifications compared, name to configuration changes (Section 5).
 ROBUST_MODIFICATIONS: tuple[tuple[str, dict[str, float]], ...] = (
@@ -136,29 +136,73 @@ def code_fingerprint() -> str:
     return digest.hexdigest()
 
 
+def _reading_data(m: Any) -> dict[str, Any]:
+    return {"name": m.name, "value": _finite(m.value), "threshold": m.threshold,
+            "flagged": m.flagged, "meaning": m.meaning, "units": m.units, "online": m.online}
+
+
 def _audit_data(audit: StructuralAudit) -> dict[str, Any]:
     run = audit.trajectory
+    ident = audit.identification
+    window = ident.end - ident.start
     return {
         "scenario": audit.scenario.value,
         "label": audit.scenario.label,
         "justified": audit.justified,
+        "conclusion": audit.conclusion.value,
         "verdict": audit.verdict,
         "reasons": list(audit.reasons),
+        "failed_assumptions": list(audit.failed_assumptions),
+        "notes": list(audit.notes),
         "answers": [{"number": a.number, "question": a.question, "answer": a.answer,
                      "evidence": {k: (_finite(v) if isinstance(v, float) else v)
                                   for k, v in a.evidence.items()}}
                     for a in audit.answers],
-        "monitors": [{"name": m.name, "value": _finite(m.value), "threshold": m.threshold,
-                      "flagged": m.flagged, "meaning": m.meaning} for m in audit.monitors],
+        "monitors": [_reading_data(m) for m in audit.monitors],
+        "simulation_evidence": [_reading_data(m) for m in audit.simulation_evidence],
+        "window": {"start": ident.start, "end": ident.end},
+        "identified_theta": [_finite(v) for v in ident.theta],
         "rms_error": rms_tracking_error(run),
         "theta_hat_final": [float(v) for v in run.theta_hat_final],
+        "final_parameter_error": _finite(
+            float(np.linalg.norm(run.parameter_error[run.finite][-1]))),
         "residual_sup": _finite(residual_bound(run)),
-        "residual_sup_window": _finite(residual_bound(run, audit.thresholds.window)),
-        "steady_state_error": _finite(steady_state_error(run, audit.thresholds.window)),
+        "residual_sup_window": _finite(residual_bound(run, window)),
+        "steady_state_error": _finite(steady_state_error(run, window)),
         "diverged": run.diverged,
         "divergence_time": run.divergence_time,
         "parameters": run.config.as_dict(),
     }
+
+
+#: How the audit tests each of Section 3's assumptions in this lesson's plants.
+_TESTED_BY = {
+    1: ("online", "the input-channel lag monitor (k tau_hat against 0.1)"),
+    2: ("by construction", "unit input gain in both plants; notebooks 04 and 06 flip it"),
+    3: ("by construction", "the input gain is 1 everywhere"),
+    4: ("by construction", "theta^T phi enters the input's own channel (answer 2)"),
+    5: ("online", "the exogenous-residual monitor: what neither the basis nor a lag explains"),
+    6: ("by construction", "a first-order plant; the hidden actuator state is stable (tau > 0)"),
+    7: ("by construction", "state feedback on the measured x; noise shows in the residual monitor"),
+    8: ("online", "|x| and |u_c| against the stated domain and actuator limit"),
+}
+
+
+def _register(audits: dict[str, StructuralAudit]) -> list[dict[str, Any]]:
+    rows = []
+    for number, name in enumerate(ASSUMPTIONS, start=1):
+        how, detail = _TESTED_BY[number]
+        status = {}
+        for plant, audit in audits.items():
+            if number in audit.failed_assumptions:
+                status[plant] = "fails"
+            elif how == "online":
+                status[plant] = "holds (monitored)"
+            else:
+                status[plant] = "holds by construction (not tested)"
+        rows.append({"number": number, "name": name, "tested": how, "how": detail,
+                     "status": status})
+    return rows
 
 
 def _monitor(audit: StructuralAudit, name: str) -> dict[str, Any]:
@@ -178,6 +222,7 @@ def _case_study(settings: ReportSettings, state: dict[str, Any],
                                    trajectory=run)
               for s, run in ((Scenario.MATCHED, case.matched), (Scenario.HIDDEN, case.hidden))}
     state["data"]["plants"] = {name: _audit_data(a) for name, a in audits.items()}
+    state["data"]["assumptions"] = _register(audits)
     pair = [case.matched, case.hidden]
     for name, draw in (("tracking", plotting.plot_tracking),
                        ("estimates", plotting.plot_estimates),
@@ -196,9 +241,78 @@ def _audited_batch(configs: list[Configuration], scenario: Scenario,
 
 def _member(run: Trajectory, audit: StructuralAudit) -> dict[str, Any]:
     return {"rms_error": _finite(rms_tracking_error(run)),
-            "residual_estimate": _monitor(audit, "residual estimate"),
+            "lag": _monitor(audit, "input-channel lag"),
+            "exogenous": _monitor(audit, "exogenous residual"),
             "drift": _monitor(audit, "estimate drift"),
+            "conclusion": audit.conclusion.value,
+            "failed_assumptions": list(audit.failed_assumptions),
             "justified": audit.justified, "diverged": run.diverged}
+
+
+def _calibration(settings: ReportSettings, state: dict[str, Any],
+                 progress: Progress | None = None) -> None:
+    """The thresholds' calibration on matched plants, and screens on unseen plants."""
+    from adaptive_audit import plotting
+    from adaptive_audit.monitors import calibrate_monitors
+
+    calibration = calibrate_monitors(settings.configuration)
+    th = settings.thresholds
+    state["data"]["calibration"] = {
+        "count": calibration.count, "seed": calibration.seed, "margin": calibration.margin,
+        "ranges": {k: list(v) for k, v in dataclasses.asdict(calibration.ranges).items()},
+        "unexplained_max": max(calibration.unexplained),
+        "drift_max": max(calibration.drift),
+        "unexplained_threshold": calibration.unexplained_threshold,
+        "drift_threshold": calibration.drift_threshold,
+        "lag_spread": calibration.lag_spread,
+        "false_alarm_bound": calibration.false_alarm_bound,
+        "in_use": {"unexplained": th.unexplained_residual, "drift": th.drift,
+                   "lag": th.bandwidth_ratio},
+        "below_calibration": [name for name, used, rule in (
+            ("exogenous residual", th.unexplained_residual, calibration.unexplained_threshold),
+            ("estimate drift", th.drift, calibration.drift_threshold),
+            ("input-channel lag", th.bandwidth_ratio, calibration.lag_spread)) if used < rule],
+    }
+    screens = {}
+    for index, kind in enumerate(SCREENS, start=1):
+        if progress is not None:
+            progress(f"  screen {index}/{len(SCREENS)}: 20 randomized {kind} plants")
+        rows = screen_audit(kind, 20, seed=calibration.seed + 1, config=settings.configuration,
+                            thresholds=th)
+        counts: dict[str, int] = {}
+        for row in rows:
+            counts[row.conclusion.value] = counts.get(row.conclusion.value, 0) + 1
+        named = {str(a): sum(a in row.failed_assumptions for row in rows) for a in (1, 5, 8)}
+        screens[kind] = {
+            "count": len(rows), "what_failed": SCREENS[kind][2], "conclusions": counts,
+            "named": named,
+            "lag_range": [min(r.monitors["input-channel lag"] for r in rows),
+                          max(r.monitors["input-channel lag"] for r in rows)],
+            "exogenous_range": [min(r.monitors["exogenous residual"] for r in rows),
+                                max(r.monitors["exogenous residual"] for r in rows)],
+            "k_tau_range": [min(r.k_tau for r in rows), max(r.k_tau for r in rows)],
+            "points": [[r.k_tau, r.monitors["input-channel lag"],
+                        r.monitors["exogenous residual"]] for r in rows],
+        }
+    state["data"]["screens"] = screens
+    fig, axes = plotting.figure(1, 2, size=(8.0, 3.4))
+    for kind, screen in screens.items():
+        points = np.array(screen["points"])
+        axes[0].plot(points[:, 0], points[:, 1], "o", ms=4, label=kind)
+        axes[1].plot(points[:, 1], points[:, 2], "o", ms=4, label=kind)
+    top = max(max(s["k_tau_range"][1] for s in screens.values()), 0.2)
+    axes[0].plot([0, top], [0, top], "k:", lw=1, label="k tau_hat = k tau")
+    axes[0].axhline(th.bandwidth_ratio, color="gray", ls="--", lw=1)
+    axes[0].set(xlabel="true k tau (simulation only)", ylabel="online k tau_hat",
+                title="Lag monitor against the truth")
+    axes[1].axvline(th.bandwidth_ratio, color="gray", ls="--", lw=1)
+    axes[1].axhline(th.unexplained_residual, color="gray", ls="--", lw=1)
+    axes[1].set(xlabel="online k tau_hat", ylabel="exogenous residual RMS [x/s]",
+                title="Where each screen lands")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize="x-small")
+    state["figures"]["screens"] = plotting.png_base64(fig)
 
 
 def _tau_sweep(settings: ReportSettings, state: dict[str, Any],
@@ -213,13 +327,15 @@ def _tau_sweep(settings: ReportSettings, state: dict[str, Any],
             for t, (run, audit) in zip(taus, members)]
     state["data"].setdefault("sweeps", {})["tau"] = rows
     fig, ax = plotting.figure(size=(8.0, 3.4))
-    ax.loglog(taus, [r["rms_error"] or np.nan for r in rows], "o-", label="RMS tracking error")
-    ax.loglog(taus, [r["residual_estimate"]["value"] or np.nan for r in rows], "s-",
-              label="residual estimate (monitor)")
-    ax.axhline(settings.thresholds.residual_estimate, color="gray", linestyle=":",
-               label="monitor threshold")
+    ax.loglog(taus, [r["k_tau"] for r in rows], "k:", label="true k tau (simulation only)")
+    ax.loglog(taus, [r["lag"]["value"] if (r["lag"]["value"] or 0) > 0 else np.nan
+                     for r in rows], "o-", label="online k tau_hat (lag monitor)")
+    ax.loglog(taus, [r["exogenous"]["value"] or np.nan for r in rows], "s-",
+              label="exogenous residual RMS [x/s]")
+    ax.axhline(settings.thresholds.bandwidth_ratio, color="gray", linestyle="--",
+               label="fast-actuator rule k tau = 0.1")
     ax.set(xlabel="actuator time constant tau [s]", ylabel="value",
-           title="Hidden actuator: what the monitor sees as tau grows")
+           title="Hidden actuator: the lag monitor follows k tau")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize="small")
     state["figures"]["tau_sweep"] = plotting.png_base64(fig)
@@ -259,7 +375,7 @@ def _gamma_sweep(settings: ReportSettings, state: dict[str, Any],
     state["figures"]["gamma_sweep"] = plotting.png_base64(fig)
 
 
-def _bound_check(run: Trajectory, window: float) -> dict[str, Any]:
+def _bound_check(run: Trajectory, window: float, a_priori: float) -> dict[str, Any]:
     """Section 5's radius for the measured steady residual, checked along ``run``.
 
     ``rho = Delta_bar / k`` (Young's inequality at eps* = k) is where the upper
@@ -270,7 +386,8 @@ def _bound_check(run: Trajectory, window: float) -> dict[str, Any]:
     spent inside ``rho``.
     """
     k = run.config.feedback_gain
-    steady_bound = residual_bound(run, window)
+    steady_bound = a_priori
+    measured = residual_bound(run, window)
     radius = ultimate_bound_radius(steady_bound, k) if math.isfinite(steady_bound) else math.inf
     tail = run.finite & (run.time >= run.time[-1] - window)
     rate = np.gradient(run.lyapunov[run.finite], run.time[run.finite])
@@ -278,10 +395,13 @@ def _bound_check(run: Trajectory, window: float) -> dict[str, Any]:
     outside &= tail[run.finite]
     inside_share = float(np.mean(np.abs(run.error[tail]) <= radius)) if tail.any() else 0.0
     return {"residual_bound": _finite(steady_bound), "radius": _finite(radius),
+            "measured_residual": _finite(measured),
             "steady_state_error": _finite(steady_state_error(run, window)),
             "inside_share": inside_share,
             "max_rate_outside": _finite(float(rate[outside].max())) if outside.any() else None,
-            "decreasing_outside": bool(np.all(rate[outside] <= 1e-6))}
+            # with no sample outside rho the check is vacuous: None, shown as "n/a"
+            "decreasing_outside": bool(np.all(rate[outside] <= 1e-6)) if outside.any()
+            else None}
 
 
 def _gain_sweep(settings: ReportSettings, state: dict[str, Any],
@@ -289,7 +409,7 @@ def _gain_sweep(settings: ReportSettings, state: dict[str, Any],
     from adaptive_audit import plotting
 
     cfg = settings.configuration
-    window = settings.thresholds.window
+    window = settings.thresholds.window or 2 * math.pi / cfg.reference_frequency
     gains = list(settings.feedback_gains)
     configs = [cfg.replace(feedback_gain=k) for k in gains]
     table = {s.value: _audited_batch(configs, s, settings) for s in Scenario}
@@ -299,8 +419,10 @@ def _gain_sweep(settings: ReportSettings, state: dict[str, Any],
         for name, members in table.items():
             run, audit = members[index]
             row[name] = _member(run, audit)
-            bound_rows.append({"plant": name, "label": Scenario(name).label, "k": k,
-                               **_bound_check(run, window)})
+            bound_rows.append({"index": len(bound_rows), "plant": name,
+                               "label": Scenario(name).label, "k": k,
+                               **_bound_check(run, window,
+                                              audit.answers[4].evidence["a_priori_bound"])})
         rows.append(row)
     state["data"].setdefault("sweeps", {})["gain"] = rows
     state["data"]["ultimate_bound"] = {"window": window, "rows": bound_rows}
@@ -310,7 +432,7 @@ def _gain_sweep(settings: ReportSettings, state: dict[str, Any],
                        label=Scenario(name).label)
     hidden = [b for b in bound_rows if b["plant"] == "hidden"]
     axes[1].loglog(gains, [b["radius"] or np.nan for b in hidden], "o-",
-                   label="rho = sup|Delta| / k (analytic)")
+                   label="rho = Delta_bar / k, a-priori Delta_bar")
     axes[1].loglog(gains, [b["steady_state_error"] or np.nan for b in hidden], "s-",
                    label="max |e|, simulated")
     axes[0].set(xlabel="feedback gain k", ylabel="RMS tracking error", title="Tracking")
@@ -379,6 +501,7 @@ def _ports(settings: ReportSettings, state: dict[str, Any],
 #: The suite, in the report's order: ``(name, function)``.
 STEPS: tuple[tuple[str, Callable[..., None]], ...] = (
     ("case study and audit", _case_study),
+    ("monitor calibration and screens", _calibration),
     ("tau sweep", _tau_sweep),
     ("adaptation-gain sweep", _gamma_sweep),
     ("feedback-gain sweep and ultimate bound", _gain_sweep),

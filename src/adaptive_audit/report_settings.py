@@ -9,7 +9,7 @@ An instructor's variant is a TOML file read by :func:`load_report_settings`::
     actuator_time_constant = 0.08
 
     [thresholds]               # any AuditThresholds field
-    residual_estimate = 0.05
+    unexplained_residual = 0.05
 
     [sweeps]                   # the swept values
     actuator_time_constant = [0.01, 0.05, 0.1]
