@@ -14,7 +14,8 @@ ROOT = Path(__file__).resolve().parent.parent
 
 #: Lesson notebooks whose prose has been brought under claims (issue: teaching truth);
 #: the others follow, and join this list as they do.
-CLAIMED = ("05_nonlinear_parameterization", "06_indistinguishability", "09_case_study")
+CLAIMED = ("05_nonlinear_parameterization", "06_indistinguishability", "08_structural_audit",
+           "09_case_study")
 
 
 def test_a_claim_that_holds_is_printed_with_its_values(capsys):

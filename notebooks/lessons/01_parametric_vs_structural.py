@@ -73,7 +73,7 @@ for label, run in (("inside P", inside), ("outside P (+0.3x^2)", outside)):
     audit = audit_plant(run.config, "matched", trajectory=run)
     estimate = ", ".join(f"{v:.3f}" for v in run.theta_hat_final)
     print(f"{label:<20} RMS {rms_tracking_error(run):.5f}  theta_hat(20 s) = ({estimate})  "
-          f"residual monitor {audit.monitors[0].value:.4f}")
+          f"exogenous-residual monitor {audit.identification.unexplained:.4f}")
     print(f"{'':<20} {audit.verdict}")
 
 # %%
@@ -91,11 +91,12 @@ plt.show()
 # Outside $\mathcal P$, the controller still tracks: the feedback $-ke$ does much of
 # the work. The error is larger and biased, though, and the estimates settle where
 # they trade the $x^2$ term off against $x$ and $x^3$ along this trajectory. The
-# nominal model's prediction error doubles but stays under its threshold. Two other
-# signs give the plant away. The estimates keep drifting, ten times the threshold
-# rate. And the Lyapunov budget of Section 4 fails: $V(0) - V(T)$ no longer equals
-# $\int k e^2\,dt$, because the residual does work. The audit of notebook 08 says
-# *revise*. Nothing in the tracking plot alone would have told you.
+# audit of notebook 08 gives the plant away: identifying the plant in the loop leaves
+# a part of $\dot x$ that no coefficient of $x$ and $x^3$ explains, and the verdict
+# names a term outside the model (assumption 5, a usable parameterization). The
+# Lyapunov budget of Section 4 shows why: $V(0) - V(T)$ no longer equals
+# $\int k e^2\,dt$, because the residual does work. Nothing in the tracking plot alone
+# would have told you.
 #
 # ## Section 2: adaptation needs a known uncertainty channel
 #

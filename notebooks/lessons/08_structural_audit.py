@@ -30,6 +30,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from adaptive_audit import AuditThresholds, Configuration, audit_plant
+from adaptive_audit.audit import ASSUMPTIONS, Verdict
+from adaptive_audit.claims import claim
+from adaptive_audit.claims import summary as claims_summary
 
 thresholds = AuditThresholds()
 audits = {s: audit_plant(Configuration(), s, thresholds=thresholds) for s in ("matched", "hidden")}
@@ -48,48 +51,85 @@ for scenario, audit in audits.items():
     for answer in audit.answers:
         print(f"{answer.number}. {answer.question}\n   {answer.answer}")
     print(f"VERDICT: {audit.verdict}")
+    print("failed assumptions:", [f"{n}. {ASSUMPTIONS[n - 1]}" for n in audit.failed_assumptions])
 
 # %% [markdown]
-# The matched plant passes. Its Lyapunov identity holds to rounding error, nothing
-# is left of the residual, and the monitors are quiet, except excitation. The
-# excitation monitor is not a mismatch monitor: it says that this reference will not
-# identify $\theta$ (notebook 02), which a tracking design may accept.
+# ## How the monitors work, and why they do not use $\hat\theta$
 #
-# The hidden plant fails on four counts:
+# A first monitor one might build is the nominal model's prediction error
+# $\dot x - \hat\theta^T\phi - u_c = \tilde\theta^T\phi + \Delta$. It mixes the estimates'
+# own error with the structural residual, so in the matched plant it reads "mismatch"
+# for as long as $\hat\theta$ is still learning. The audit instead *identifies the
+# plant in the loop* (`adaptive_audit.monitors`). Over one reference period
+# $2\pi/\omega$ at the end of the run, after 7 s of settling, it fits
 #
-# * the nominal model's prediction error stays at the residual's size;
-# * the estimates keep drifting;
-# * the identity misses by 20% of $V(0)$, which is exactly the residual's work
-#   $\int e\Delta\,dt$;
-# * and $k\tau = 0.36$ is far from the $k\tau \ll 1$ that would let one ignore the
-#   actuator.
+# $$\dot x = \theta^T\phi(x) + u_c - \tau\,\dot u_c + w(t)$$
 #
-# ## The monitors side by side
+# where $-\tau\dot u_c$ is the first-order expansion of an actuator lag
+# ($z - u_c = -\tfrac{\tau s}{\tau s + 1}u_c$). Three design choices make this fit a
+# monitor:
+#
+# * every signal is filtered by $F(s) = \lambda^2/(s+\lambda)^2$, $\lambda = 10$ rad/s, so
+#   that $F s\,x$ replaces $\dot x$: no numerical derivative, and only past samples
+#   (the state-variable-filter form of identification, Ioannou and Sun 1996, Ch. 4);
+# * the fit uses *instrumental variables* made from the reference alone. Feedback makes
+#   $u_c$ correlated with any disturbance, which would bias least squares, and the
+#   reference is not (Söderström and Stoica 1989, Ch. 8);
+# * the constant unknown is $\theta$, not $\tilde\theta(t)$, so a learning estimator
+#   does not look like a residual.
+#
+# It returns $k\hat\tau$ (the **lag** monitor, against the fast-actuator rule
+# $k\tau \le 0.1$ of singular perturbation), the RMS of what neither the basis nor a lag
+# explains (the **exogenous-residual** monitor), the estimates' trend in $V$'s metric
+# (**drift**), and a normalised **excitation**. The exogenous-residual and drift
+# thresholds are 1.5 times the largest value over 20 randomized matched plants: a new
+# matched plant flags with probability at most $1/21$.
 
 # %%
 names = [m.name for m in audits["matched"].monitors]
-fig, axes = plt.subplots(1, 3, figsize=(11, 3.2), layout="constrained")
-for ax, index in zip(axes, range(3)):
+fig, axes = plt.subplots(1, 4, figsize=(12, 3.2), layout="constrained")
+for ax, index in zip(axes, range(4)):
     values = [audits[s].monitors[index].value for s in audits]
     ax.bar(list(audits), values, color=["tab:blue", "tab:orange"])
     ax.axhline(audits["matched"].monitors[index].threshold, color="k", ls="--", label="threshold")
     ax.set_title(names[index])
     ax.legend(fontsize="small")
-fig.suptitle("Online monitors over the last 5 s (excitation flags when BELOW its threshold)")
+fig.suptitle("Online monitors over the last reference period (excitation flags when BELOW)")
 plt.show()
+matched, hidden = audits["matched"], audits["hidden"]
+claim("the matched plant is justified: no online monitor flags",
+      matched.conclusion is Verdict.JUSTIFIED and not any(m.flagged for m in matched.monitors))
+claim("in the matched plant the fit recovers theta to five decimals",
+      np.allclose(matched.identification.theta, (0.8, -0.4), atol=1e-5),
+      theta=matched.identification.theta)
+claim("the hidden plant's online k tau_hat is within 10 % of the true k tau = 0.36",
+      abs(hidden.identification.lag_ratio / 0.36 - 1) < 0.1,
+      k_tau_hat=hidden.identification.lag_ratio)
+claim("the hidden plant's verdict names assumption 1 (the actuator) and 5 (the disturbance)",
+      hidden.conclusion is Verdict.REVISE and hidden.failed_assumptions == (1, 5))
 
 # %% [markdown]
-# ## When would a faster actuator be acceptable?
+# The matched plant passes, and the fit recovers $\theta$ although $\hat\theta$ has not
+# converged to it (notebook 02): the monitors judge the *plant*, not the estimator. The
+# hidden plant fails on two counts, and the verdict names both: an input-channel lag
+# with $k\hat\tau$ close to the true $k\tau = 0.36$ (assumption 1, the relative degree),
+# and an exogenous input, the disturbance (assumption 5: a term no parameter of the
+# basis explains).
 #
-# The hidden plant carries two departures from the model: the actuator and the
-# disturbance $d = 0.08\sin 4t$. Their RMS alone, $0.08/\sqrt2 \approx 0.057$, is above
-# the residual monitor's threshold. To see the actuator on its own, audit the
-# plant for a range of time constants, with the disturbance on and off:
+# The Lyapunov budget in answer 3 is *simulation-only* evidence: it needs the true
+# $\theta$ and $z$. It now holds to rounding error in both plants because every term of
+# $V'$ is integrated, the residual's work $\int e\Delta\,dt$ included. It explains the
+# verdict; it does not make it.
+#
+# ## Telling the causes apart, and when a faster actuator is acceptable
+#
+# Audit the plant for a range of actuator time constants, with the disturbance on and
+# off, and the matched plant with the disturbance alone:
 
 # %%
 taus = [0.005, 0.01, 0.02, 0.05, 0.12, 0.3]
-print(f"{'tau':>6} {'k tau':>6} | {'residual est.':>13} {'drift':>8} {'verdict':>9} | "
-      f"{'no d: residual est.':>19} {'drift':>8} {'verdict':>9}")
+print(f"{'tau':>6} {'k tau':>6} | {'with d: k tau_hat':>17} {'residual':>9} {'verdict':>27} | "
+      f"{'no d: k tau_hat':>15} {'residual':>9} {'verdict':>27}")
 table = []
 for tau in taus:
     with_d = audit_plant(Configuration(actuator_time_constant=tau), "hidden")
@@ -97,42 +137,71 @@ for tau in taus:
                             "hidden")
     row = [tau, 3 * tau]
     for audit in (with_d, without_d):
-        row += [audit.monitors[0].value, audit.monitors[1].value, audit.justified]
+        row += [audit.identification.lag_ratio, audit.identification.unexplained,
+                audit.conclusion]
     table.append(row)
-    print(f"{tau:>6} {3 * tau:>6.3f} | {row[2]:>13.4f} {row[3]:>8.5f} "
-          f"{'ok' if row[4] else 'revise':>9} | {row[5]:>19.4f} {row[6]:>8.5f} "
-          f"{'ok' if row[7] else 'revise':>9}")
+    print(f"{tau:>6} {3 * tau:>6.3f} | {row[2]:>17.4f} {row[3]:>9.4f} {row[4].value:>27} | "
+          f"{row[5]:>15.4f} {row[6]:>9.4f} {row[7].value:>27}")
+disturbed = audit_plant(Configuration(disturbance_amplitude=0.08), "matched")
+print(f"matched plant with d(t) alone: {disturbed.verdict}")
 
 # %%
-values = np.array(table, dtype=float)
-fig, ax = plt.subplots(figsize=(7, 3.5), layout="constrained")
-ax.loglog(values[:, 0], values[:, 2], "o-", label="with d(t)")
-ax.loglog(values[:, 0], values[:, 5], "s-", label="actuator only")
-ax.axhline(thresholds.residual_estimate, color="k", ls="--", label="threshold")
-ax.set(xlabel="actuator time constant tau [s]", ylabel="residual estimate",
-       title="The residual monitor against the actuator's speed")
-ax.legend()
+values = np.array([r[:2] + [r[2], r[3], r[5], r[6]] for r in table], dtype=float)
+fig, (left, right) = plt.subplots(1, 2, figsize=(10, 3.6), layout="constrained")
+left.loglog(values[:, 0], values[:, 1], "k:", label="true k tau")
+left.loglog(values[:, 0], values[:, 4], "s-", label="online k tau_hat, actuator only")
+left.axhline(thresholds.bandwidth_ratio, color="gray", ls="--", label="rule k tau = 0.1")
+left.set(xlabel="actuator time constant tau [s]", ylabel="k tau",
+         title="The lag monitor follows the truth")
+right.semilogx(values[:, 0], values[:, 3], "o-", label="with d(t)")
+right.semilogx(values[:, 0], values[:, 5], "s-", label="actuator only")
+right.axhline(thresholds.unexplained_residual, color="gray", ls="--", label="threshold")
+right.set(xlabel="actuator time constant tau [s]", ylabel="exogenous residual RMS [x/s]",
+          title="The residual monitor sees d(t), not the lag")
+for ax in (left, right):
+    ax.legend(fontsize="small")
 plt.show()
+fast = [r for r in table if 3 * r[0] <= 0.1]
+slow = [r for r in table if 3 * r[0] > 0.1]
+claim("without d(t), every actuator with k tau <= 0.1 is judged justified and every slower "
+      "one is told to revise", all(r[7] is Verdict.JUSTIFIED for r in fast)
+      and all(r[7] is Verdict.REVISE for r in slow))
+claim("with d(t), the fast actuators get 'robust modification needed', not 'revise'",
+      all(r[4] is Verdict.ROBUST for r in fast))
+claim("the matched plant with d(t) alone gets 'robust modification needed' and names "
+      "assumption 5 only", disturbed.conclusion is Verdict.ROBUST
+      and disturbed.failed_assumptions == (5,))
+claim("the exogenous residual with d(t) is at least three times its threshold at every tau",
+      min(r[3] for r in table) > 3 * thresholds.unexplained_residual,
+      smallest=min(r[3] for r in table))
 
 # %% [markdown]
-# Without the disturbance, the residual monitor falls with $\tau$, to the matched
-# plant's level (about 0.0185) once $\tau$ is a few hundredths of a second. There the
-# actuator is fast enough for the nominal model, and the verdict follows the
-# $k\tau \le 0.1$ test. Note the lesson's own $\tau = 0.12$ without the disturbance:
-# the residual monitor stays below its threshold, and it is the drift monitor that
-# flags. No single monitor catches every departure, which is why the audit reads
-# several. With the disturbance, no actuator
-# speed helps: $d(t)$ is a second departure, and no modification of the adaptive law
-# removes it from the model class. Section 17's fourth point says robust
-# modifications bound symptoms, not causes. Notebook 09 tests it.
+# The two monitors answer different questions. The lag monitor follows $k\tau$ and
+# flags exactly when the actuator is too slow for the rule $k\tau \le 0.1$; the
+# residual monitor stays at the disturbance's size whatever $\tau$ is. So an actuator
+# fast enough for the nominal model leaves a plant whose *structure* is right, and the
+# verdict says what remains: a bounded exogenous input, which needs a stated residual
+# bound and a robust modification (Section 5), not a new model class. A slow actuator
+# is a structural error, and the verdict says *revise*.
 #
 # ## Summary
 #
 # * The seven questions become computable once each is tied to a signal: the
-#   regressor identity (the Lyapunov budget), the residual (its measured bound), the
-#   domain (the peak state), the guards (modifications, command peak, $k\tau$), and
-#   the monitors.
-# * The residual estimate, the prediction error of the nominal model, is the
-#   monitor that separates the two plants. The estimates' drift helps. Low
-#   excitation warns about identifiability, not about structure.
-# * A verdict is only as good as its thresholds, so the audit states them.
+#   regressor identity (the Lyapunov budget), the residual (its bound assumed before
+#   the run, against the measured one), the domain (the peak state), the guards
+#   (modifications, command peak, $k\hat\tau$), and the monitors.
+# * The monitors identify the plant in the loop from measured signals, with causal
+#   filters and instruments from the reference; they separate a lag in the input
+#   channel from an exogenous input, and neither reads the estimator's own error.
+# * Evidence is labelled: the verdict rests on what a running loop can compute, and
+#   what only a simulation knows explains it.
+# * A verdict is only as good as its thresholds, so the audit states their rule and
+#   its false-alarm rate, and the report shows the calibration.
+#
+# **References.** P. A. Ioannou and J. Sun, *Robust Adaptive Control*, Prentice Hall,
+# 1996. T. Söderström and P. Stoica, *System Identification*, Prentice Hall, 1989.
+# P. Kokotović, H. K. Khalil and J. O'Reilly, *Singular Perturbation Methods in
+# Control*, Academic Press, 1986.
+
+# %%
+claims_summary()

@@ -39,7 +39,7 @@ from adaptive_audit import (
     sweep,
     sweep_grid,
 )
-from adaptive_audit.audit import prediction_error
+from adaptive_audit.monitors import filtered_prediction_error
 from adaptive_audit.claims import claim
 from adaptive_audit.claims import summary as claims_summary
 from adaptive_audit.plotting import plot_estimates, plot_tracking
@@ -184,24 +184,22 @@ for i, k in enumerate(gains):
 
 k_audits = {k: audit_plant(Configuration(feedback_gain=k), "hidden") for k in (3.0, 100.0)}
 for k, audit in k_audits.items():
-    print(f"hidden plant, k = {k:>3.0f}: residual estimate {audit.monitors[0].value:.3f}, "
-          f"peak |u_c| {audit.answers[5].evidence['peak_command']:.1f}, "
-          f"Lyapunov identity off by {100 * audit.answers[2].evidence['identity_defect']:.0f}% "
-          f"of V(0)")
+    print(f"hidden plant, k = {k:>3.0f}: online k tau_hat {audit.identification.lag_ratio:.3g}, "
+          f"peak |u_c| {audit.answers[5].evidence['peak_command']:.1f}, residual's work "
+          f"int e Delta dt = {audit.budget.residual_work:.3g}, verdict: {audit.conclusion.value}")
 low_k, high_k = k_audits[3.0], k_audits[100.0]
 claim("at k = 100 the hidden plant's steady-state peak error is within 0.001 of the "
       "matched one's", abs(k_results["hidden"].steady_state_error[-1]
                            - k_results["matched"].steady_state_error[-1]) < 1e-3,
       hidden=k_results["hidden"].steady_state_error[-1],
       matched=k_results["matched"].steady_state_error[-1])
-claim("its residual estimate is about three times the one at k = 3 (2.5 to 3.5 times)",
-      2.5 < high_k.monitors[0].value / low_k.monitors[0].value < 3.5,
-      ratio=high_k.monitors[0].value / low_k.monitors[0].value)
+claim("its online k tau_hat grows with k as k tau does (within 10 % of 100 x 0.12 = 12)",
+      abs(high_k.identification.lag_ratio / 12 - 1) < 0.1,
+      k_tau_hat=high_k.identification.lag_ratio)
 claim("the command peaks above 20", high_k.answers[5].evidence["peak_command"] > 20,
       peak=high_k.answers[5].evidence["peak_command"])
-claim("the Lyapunov identity is off by more than V(0)",
-      high_k.answers[2].evidence["identity_defect"] > 1,
-      defect_over_V0=high_k.answers[2].evidence["identity_defect"])
+claim("the verdict at k = 100 is still 'revise the model class'",
+      high_k.conclusion.value == "revise the model class")
 matched_gamma = results["matched"].steady_state_error
 hidden_gamma = results["hidden"].steady_state_error
 best = scales[int(np.argmin(hidden_gamma))]
@@ -216,9 +214,10 @@ claim("at 64 times the gain theta2_hat ends beyond 2 in magnitude",
 # %% [markdown]
 # Without sensor noise, a large $k$ *hides* the hidden actuator in the tracking error.
 # At $k = 100$ the hidden plant tracks almost as well as the matched one. The
-# structural error has not gone away, though, and it has grown. The residual
-# estimate is about three times larger than at $k = 3$. The command peaks above 20,
-# far beyond any real actuator. The Lyapunov identity is off by more than $V(0)$ itself.
+# structural error has not gone away, though, and it has grown: the online lag
+# monitor reads $k\hat\tau$ near $k\tau = 12$, a hundred times the fast-actuator rule,
+# and the verdict is still *revise*. The command peaks above 20, far beyond any real
+# actuator.
 # With sensor noise the tracking benefit stops near $k \approx 20$ (notebook 03).
 # Feedback gain masks a wrong structure; it does not repair it.
 #
@@ -237,34 +236,34 @@ claim("at 64 times the gain theta2_hat ends beyond 2 in magnitude",
 variants = {"none": {}, "leakage 0.2": {"leakage": 0.2}, "leakage 1.0": {"leakage": 1.0},
             "projection |theta_hat| <= 0.5": {"projection_bound": 0.5},
             "e-modification 1.0": {"e_modification": 1.0}}
-print(f"{'modification':<30} {'max|theta_hat|':>14} {'RMS e':>8} {'residual est.':>14} "
-      f"{'verdict':>8}")
+print(f"{'modification':<30} {'max|theta_hat|':>14} {'RMS e':>8} {'k tau_hat':>10} "
+      f"{'verdict':>24}")
 modified = {}
 for name, changes in variants.items():
     audit = audit_plant(Configuration(gamma1=64.0, gamma2=24.0, **changes), "hidden")
     run = audit.trajectory
     modified[name] = (np.nanmax(np.abs(run.theta_hat)), rms_tracking_error(run),
-                      audit.monitors[0].value / audit.thresholds.residual_estimate,
-                      audit.justified)
+                      audit.identification.lag_ratio / audit.thresholds.bandwidth_ratio,
+                      audit.conclusion.value)
     print(f"{name:<30} {modified[name][0]:>14.3f} {modified[name][1]:>8.4f} "
-          f"{audit.monitors[0].value:>14.4f} {'ok' if audit.justified else 'revise':>8}")
+          f"{audit.identification.lag_ratio:>10.3f} {audit.conclusion.value:>24}")
 cut = 1 - modified["leakage 1.0"][0] / modified["none"][0]
 ratios = [v[2] for v in modified.values()]
 claim(f"strong leakage cuts the largest estimate by {100 * cut:.0f} %", 0.2 < cut < 0.35,
       unmodified=modified["none"][0], leakage=modified["leakage 1.0"][0])
 claim("projection keeps every estimate within its bound (to the integrator's 1e-6)",
       modified["projection |theta_hat| <= 0.5"][0] <= 0.5 + 1e-6)
-claim(f"in every variant the residual estimate is {min(ratios):.1f} to {max(ratios):.1f} "
-      "times its threshold, and the verdict is revise",
-      min(ratios) > 2 and not any(v[3] for v in modified.values()))
+claim(f"in every variant the online k tau_hat is {min(ratios):.1f} to {max(ratios):.1f} "
+      "times the fast-actuator rule, and the verdict is revise",
+      min(ratios) > 2 and all(v[3] == "revise the model class" for v in modified.values()))
 
 # %% [markdown]
 # This is the high-gain hidden plant of point 3 ($\Gamma$ 16 times the lesson's).
 # Leakage and projection hold the estimates down: projection by construction, a
 # strong leakage by about a quarter (the claim above gives the figure). The
-# e-modification at this setting changes little. In every variant the residual
-# estimate stays well above its threshold (the claim gives the range) and the verdict
-# stays *revise*. The actuator
+# e-modification at this setting changes little. In every variant the lag monitor
+# still reads the actuator (the claim gives the range against the rule) and the
+# verdict stays *revise*. The actuator
 # and the disturbance are still outside the model class, and no change to the
 # adaptive law puts them in.
 #
@@ -272,28 +271,24 @@ claim(f"in every variant the residual estimate is {min(ratios):.1f} to {max(rati
 #
 # A supervisory monitor is one of those mechanisms. It does not try to adapt the
 # mismatch away. It detects it. Below, the prediction error of the nominal model,
-# RMS over a sliding 2 s window, is what such a supervisor would watch.
+# causally filtered by the monitors' $F(s) = \lambda^2/(s+\lambda)^2$ (no numerical
+# derivative) and RMS over a sliding 2 s window, is what such a supervisor would watch.
+# It mixes $\tilde\theta^T\phi$ with $\Delta$, so it is a detector, not a diagnosis: the
+# audit's identification (notebook 08) says which cause.
 
 # %%
 window = 2000  # samples: 2 s at dt = 1e-3
 fig, ax = plt.subplots(figsize=(8, 3.5), layout="constrained")
-threshold = audit_plant(Configuration(), "matched").thresholds.residual_estimate
 late_range = {}
 for run in (case.matched, case.hidden):
-    error = prediction_error(run)
+    error = filtered_prediction_error(run)
     running = np.sqrt(np.convolve(error**2, np.ones(window) / window, mode="valid"))
     times = run.time[window - 1:]
     ax.semilogy(times, running, label=run.scenario.value)
-    alarm = running > threshold
-    quiet_from = times[np.flatnonzero(alarm)[-1]] if alarm[-1] == 0 else None
     late = times > 8.0  # after the start-up transient
     late_range[run.scenario.value] = (running[late].min(), running[late].max())
-    print(f"{run.scenario.value:>8}: "
-          + (f"quiet from t = {quiet_from:.1f} s on" if quiet_from is not None else
-             "alarmed to the end")
-          + f"; after 8 s the running estimate ranges {running[late].min():.3f} to "
-            f"{running[late].max():.3f} (threshold {threshold})")
-ax.axhline(threshold, color="k", ls="--", label="threshold")
+    print(f"{run.scenario.value:>8}: after 8 s the running value ranges "
+          f"{running[late].min():.3f} to {running[late].max():.3f}")
 ax.set(xlabel="time [s]", ylabel="RMS prediction error, 2 s window",
        title="A supervisor watching the nominal model's prediction error")
 ax.legend()
@@ -318,8 +313,9 @@ claim("after the start-up transient (8 s) the hidden plant's running prediction 
 # 3. Raising $\Gamma$ helps the right model and, past a point, hurts the wrong one.
 # 4. Leakage, projection and e-modification bound the estimates, but the audit still
 #    says *revise*.
-# 5. A supervisor watching the nominal model's prediction error separates the two
-#    plants once the start-up transient has passed. Detection belongs to the
+# 5. A supervisor watching the nominal model's filtered prediction error separates the
+#    two plants once the start-up transient has passed; the audit's identification
+#    names the cause. Detection belongs to the
 #    architecture, not to the adaptive law.
 
 # %%

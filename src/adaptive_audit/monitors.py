@@ -77,6 +77,7 @@ __all__ = [
     "truncate",
     "audit_horizon",
     "run_variants",
+    "filtered_prediction_error",
 ]
 
 #: ``lambda`` of the monitor filter ``lambda^2/(s + lambda)^2`` [rad/s]: above the
@@ -420,3 +421,23 @@ def calibrated(thresholds: object, calibration: MonitorCalibration) -> object:
     """Return ``thresholds`` (an ``AuditThresholds``) with the calibrated values."""
     return replace(thresholds, unexplained_residual=calibration.unexplained_threshold,
                    drift=calibration.drift_threshold)
+
+
+def filtered_prediction_error(run: Trajectory,
+                              bandwidth: float = FILTER_BANDWIDTH) -> np.ndarray:
+    """Return ``F (x' - theta_hat^T phi - u_c)`` at every sample, causally [x/s].
+
+    The controller's own model's prediction error, through the monitor filter
+    ``F(s) = lambda^2 / (s + lambda)^2``: equal to ``F (theta_tilde^T phi + Delta)``
+    up to the filter's start-up.  No numerical derivative: ``F s`` acts on ``x``.
+    A supervisor can watch it sample by sample.
+    """
+    cfg = run.config
+    dt = float(run.time[1] - run.time[0])
+    lam = float(bandwidth)
+    den = [1.0, 2 * lam, lam**2]
+    measured = run.measured_x
+    phi = regressor(cfg.basis, measured)
+    model = run.theta_hat[:, 0] * phi[0] + run.theta_hat[:, 1] * phi[1] + run.commanded_input
+    return (causal_filter(measured - measured[0], dt, [lam**2, 0.0], den)
+            - causal_filter(model, dt, [lam**2], den))
