@@ -18,7 +18,7 @@ singular-perturbation expansion; Kokotovic, Khalil and O'Reilly, 1986).  Every
 signal passes through the same causal filter ``F(s) = lambda^2/(s + lambda)^2``, so
 that no derivative is ever taken of a measured signal: ``F s x`` and ``F s u_c``
 are proper, causal filters of ``x`` and ``u_c`` (the "filtered regressor" or
-state-variable-filter form of identification; Ioannou and Sun, 1996, Sec. 4.3).
+state-variable-filter form of identification; Ioannou and Sun, 1996, Ch. 4).
 The fit is by instrumental variables, with the instruments ``F phi_i(r)`` and
 ``F s phi_i(r)`` made from the reference alone: the feedback makes ``u_c``
 correlated with any disturbance, which biases least squares, and the reference is
