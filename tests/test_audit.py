@@ -96,7 +96,7 @@ def test_a_short_run_is_extended_and_a_short_trajectory_refused():
     assert audit.trajectory.time[-1] == pytest.approx(7.0 + 4 * math.pi, abs=2e-3)
     assert "instead of 5 s" in audit.notes[0]
     run = simulate(Configuration(final_time=5.0), "hidden")
-    with pytest.raises(ValueError, match="the run must last at least 19.6 s"):
+    with pytest.raises(ValueError, match=r"the run must last at least 19\.6 s"):
         audit_plant(Configuration(final_time=5.0), "hidden", trajectory=run)
 
 

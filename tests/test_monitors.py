@@ -63,7 +63,7 @@ def test_the_filter_is_causal():
 def test_window_is_one_reference_period_after_settling():
     start, end = monitor_window(Configuration())
     assert (start, end) == pytest.approx((20.0 - 4 * math.pi, 20.0))
-    with pytest.raises(ValueError, match="must last at least 27.9 s"):
+    with pytest.raises(ValueError, match=r"must last at least 27\.9 s"):
         monitor_window(Configuration(reference_frequency=0.3))
 
 

@@ -21,7 +21,6 @@ import pytest
 
 from adaptive_audit import Configuration, audit_plant, run_case_study, simulate
 from adaptive_audit.evidence import ExperimentError
-from adaptive_audit.metrics import residual_bound
 from adaptive_audit.report import ReportError, build_report, lookup, render_pdf
 from adaptive_audit.report_settings import ReportSettings
 

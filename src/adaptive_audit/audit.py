@@ -49,7 +49,6 @@ from adaptive_audit.monitors import (
     audit_horizon,
     estimate_drift,
     identify_plant,
-    truncate,
 )
 from adaptive_audit.simulate import Trajectory, simulate
 
