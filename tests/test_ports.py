@@ -34,8 +34,8 @@ from adaptive_audit.ports import (
 REQUIRE = os.environ.get("ADAPTIVE_AUDIT_REQUIRE_PORTS") == "1"
 NOT_INSTALLABLE = {"Wolfram Language (NDSolve)"}  # wolframscript is proprietary
 TOLERANCE = {"C++17": 1e-9, "Java 17": 1e-9, "MATLAB/Octave": 1e-6,
-             "Simulink (python-control)": 1e-6, "Wolfram Language (Mathics3)": 1e-5,
-             "Wolfram Language (NDSolve)": 1e-5}
+             "Block diagram (Simulink-equivalent)": 1e-6,
+             "Wolfram Language (Mathics3)": 1e-5, "Wolfram Language (NDSolve)": 1e-5}
 
 
 @pytest.fixture(scope="module")

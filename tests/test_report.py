@@ -30,11 +30,11 @@ IN_CI = bool(os.environ.get("CI"))
 SETTINGS = ReportSettings(tau_values=(0.02, 0.12, 0.3), gamma_scales=(0.5, 1.0, 4.0),
                           feedback_gains=(2.0, 3.0, 8.0), ports=("c++",))
 
-SECTIONS = ("1. Verdict", "2. Assumptions register", "3. Monitor calibration and screens",
-            "4. Model class and controller", "5. The seven questions",
-            "6. Case study", "7. Sweeps", "8. Analytic ultimate bound",
+SECTIONS = ("1. Summary and verdict", "2. Assumptions register",
+            "3. Monitor calibration and screens", "4. Model class and controller",
+            "5. The seven questions", "6. Case study", "7. Sweeps", "8. Analytic ultimate bound",
             "9. Robust modifications", "10. Failure modes", "11. Four-language comparison",
-            "12. Configuration, solver and versions")
+            "12. Limitations", "13. Reproducibility")
 
 
 class _Page(HTMLParser):
@@ -100,7 +100,7 @@ def test_build_writes_every_file_and_reports_progress(built):
     assert all(path.stat().st_size > 10_000 for path in build.paths.values())
     assert not build.cached
     started = [line for line in lines if line.endswith("...") and line.startswith("[")]
-    assert len(started) == 8 and started[0].startswith("[1/8]")
+    assert len(started) == 9 and started[0].startswith("[1/9]")
     assert not list(build.paths["html"].parent.glob(".*.tmp"))
 
 
@@ -153,8 +153,13 @@ def test_screens_and_calibration_are_in_the_report(built):
     reader = pypdf.PdfReader(build.paths["pdf"])
     text = re.sub(r"\s+", " ", " ".join(page.extract_text() for page in reader.pages))
     for phrase in ("stated false-alarm rate", "Known relative degree", "Recommended change",
-                   "simulation-only evidence"):
+                   "simulation-only evidence", "git commit", "command line", "platform",
+                   "backstepping through the actuator"):
         assert phrase in text, phrase
+    remedies = build.evidence.data["remedies"]["rows"]
+    assert remedies[1]["tau"] == pytest.approx(0.1 / 3.0)
+    # the faster actuator passes the lag rule: only the disturbance is left to name
+    assert remedies[1]["failed_assumptions"] == [5]
 
 
 def test_verdicts_are_the_audits(built):
@@ -289,9 +294,13 @@ def test_pdf_pages_render(built, tmp_path):
     import pypdf
 
     assert len(pages) == len(pypdf.PdfReader(build.paths["pdf"]).pages)
-    for path in pages:
+    for index, path in enumerate(pages):
         pixels = np.asarray(Image.open(path).convert("L"))
         assert pixels.min() < 128, f"{path.name} is blank"
+        # No near-empty page before the last: a full page of this report inks 3-8 % of
+        # its pixels at 40 dpi; a page holding one heading or a stray line inks < 1 %.
+        if index < len(pages) - 1:
+            assert (pixels < 200).mean() > 0.02, f"{path.name} is nearly empty"
 
 
 def test_html_loads_in_headless_chromium(built, tmp_path):

@@ -38,7 +38,7 @@ from adaptive_audit.ports import PORTS, compare_ports, select_ports
 
 config = Configuration()  # the lesson's defaults
 for port in PORTS:
-    print(f"{port.language:<30} {port.method}")
+    print(f"{port.language:<36} {port.method}")
 
 # %% [markdown]
 # ## Running the ports

@@ -499,8 +499,11 @@ def audit_plant(config: Configuration | None = None,
                       f"{exogenous.threshold:.2g})")
         failed.append(5)
     if drifting.flagged:
-        robust.append(f"the estimates are still drifting ({drifting.value:.3g} > "
-                      f"{drifting.threshold:.2g} x/s)")
+        # A symptom with two causes -- slow learning in a matched plant, or estimates
+        # pushed by a residual -- so it explains, and the verdict rests on the causes.
+        notes.append(f"the estimates are still moving ({drifting.value:.3g} > "
+                     f"{drifting.threshold:.2g} x/s): slow learning, or drift under a "
+                     "residual")
     if revise:
         conclusion = Verdict.REVISE
     elif robust:

@@ -236,8 +236,11 @@ def _report(args: argparse.Namespace) -> int:
             print(f"{time.perf_counter() - started:6.1f} s  {line}", file=sys.stderr, flush=True)
 
     try:
+        import shlex
+
         build = build_report(settings, args.out, formats=FORMATS[args.format], fresh=args.fresh,
-                             templates=args.templates, progress=progress)
+                             templates=args.templates, progress=progress,
+                             command="adaptive-audit " + shlex.join(args.argv))
     except (ExperimentError, ReportError) as error:
         print(f"adaptive-audit: report not built, the previous one is unchanged: {error}"
               .replace("\n", " "), file=sys.stderr)
@@ -297,6 +300,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = _parser()
     try:
         args = parser.parse_args(argv)
+        args.argv = list(sys.argv[1:] if argv is None else argv)
         handler = {"simulate": _simulate, "case-study": _case_study,
                    "compare": _compare, "report": _report, "assign": _assign,
                    "grade": _grade}[args.command]

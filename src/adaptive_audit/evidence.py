@@ -249,6 +249,59 @@ def _member(run: Trajectory, audit: StructuralAudit) -> dict[str, Any]:
             "justified": audit.justified, "diverged": run.diverged}
 
 
+def _remedies(settings: ReportSettings, state: dict[str, Any],
+              progress: Progress | None = None) -> None:
+    """The recommended changes for the hidden plant, each run and audited (summary).
+
+    A faster actuator (``tau = 0.1 / k``, the fast-actuator rule's edge) under the
+    unchanged controller, and adaptive backstepping through the actuator (``tau``
+    known, ``z`` measured; :func:`~adaptive_audit.backstepping.simulate_actuator_aware`,
+    which is written for the lesson's reference and disturbance frequency).
+    """
+    from adaptive_audit.backstepping import simulate_actuator_aware
+
+    cfg = settings.configuration
+    hidden = cfg.resolved(Scenario.HIDDEN)
+    rows = []
+    baseline = audit_plant(cfg, Scenario.HIDDEN, thresholds=settings.thresholds)
+    window_start = baseline.identification.start
+
+    def tail_peak(time: np.ndarray, error: np.ndarray) -> float:
+        return _finite(float(np.nanmax(np.abs(error[time >= window_start - 1e-9]))))
+
+    base_run = baseline.trajectory
+    rows.append({"name": "as designed", "tau": hidden.actuator_time_constant,
+                 "rms_error": _finite(rms_tracking_error(base_run)),
+                 "window_peak_error": tail_peak(base_run.time, base_run.error),
+                 "conclusion": baseline.conclusion.value,
+                 "failed_assumptions": list(baseline.failed_assumptions)})
+    fast_tau = settings.thresholds.bandwidth_ratio / cfg.feedback_gain
+    fast = audit_plant(cfg.replace(actuator_time_constant=fast_tau), Scenario.HIDDEN,
+                       thresholds=settings.thresholds)
+    rows.append({"name": "actuator with k tau = " f"{settings.thresholds.bandwidth_ratio:g}",
+                 "tau": fast_tau, "rms_error": _finite(rms_tracking_error(fast.trajectory)),
+                 "window_peak_error": tail_peak(fast.trajectory.time, fast.trajectory.error),
+                 "conclusion": fast.conclusion.value,
+                 "failed_assumptions": list(fast.failed_assumptions)})
+    lesson_signals = (cfg.reference_amplitude == 0.6 and cfg.reference_frequency == 0.5
+                      and cfg.disturbance_frequency == 4.0)
+    if lesson_signals:
+        aware = simulate_actuator_aware(
+            theta=cfg.theta, gammas=(cfg.gamma1, cfg.gamma2), c1=cfg.feedback_gain,
+            c2=cfg.feedback_gain, tau=hidden.actuator_time_constant, x0=cfg.x0,
+            disturbance_amplitude=hidden.disturbance_amplitude or 0.0,
+            final_time=base_run.time[-1], dt=cfg.dt)
+        error = aware.x - aware.reference
+        rows.append({"name": "backstepping through the actuator (tau known, z measured)",
+                     "tau": hidden.actuator_time_constant,
+                     "rms_error": _finite(float(np.sqrt(np.nanmean(error**2)))),
+                     "window_peak_error": tail_peak(aware.time, error),
+                     "conclusion": "not audited (another controller)",
+                     "failed_assumptions": []})
+    state["data"]["remedies"] = {"rows": rows, "backstepping_run": lesson_signals,
+                                 "window_start": window_start}
+
+
 def _calibration(settings: ReportSettings, state: dict[str, Any],
                  progress: Progress | None = None) -> None:
     """The thresholds' calibration on matched plants, and screens on unseen plants."""
@@ -502,6 +555,7 @@ def _ports(settings: ReportSettings, state: dict[str, Any],
 STEPS: tuple[tuple[str, Callable[..., None]], ...] = (
     ("case study and audit", _case_study),
     ("monitor calibration and screens", _calibration),
+    ("recommended changes, measured", _remedies),
     ("tau sweep", _tau_sweep),
     ("adaptation-gain sweep", _gamma_sweep),
     ("feedback-gain sweep and ultimate bound", _gain_sweep),

@@ -99,7 +99,9 @@ def _relative_degree() -> tuple[str, str, bool, bool, dict[str, float]]:
     aware_defect = float((aware.lyapunov[0] - aware.lyapunov[-1])
                          - simpson(3.0 * aware.z1**2 + 3.0 * aware.z2**2, x=aware.time))
     aware_rms = float(np.sqrt(np.mean((aware.x - aware.reference) ** 2)))
-    return (f"degree-one design on the actuator plant: Lyapunov identity off by {defect:+.3f}",
+    return (f"degree-one design on the actuator plant (tau = 0.12 s, d = 0; the case study's "
+            f"hidden plant without its disturbance): V(0) - V(T) - int k e^2 = {defect:+.3f}, "
+            "the residual's work",
             f"backstepping through the actuator: identity off by {aware_defect:+.1e}, "
             f"RMS {aware_rms:.4f}",
             abs(defect) > 1e-3, abs(aware_defect) < 1e-6,
@@ -152,7 +154,8 @@ def _fast_dynamics() -> tuple[str, str, bool, bool, dict[str, float]]:
     tail = float(np.max(np.abs(leaky.error[leaky.time > leaky.time[-1] - 20.0])))
     return (f"Rohrs loop, r = 0.3 + 1.85 sin 16.1t: unstable at "
             f"t = {sinusoid.divergence_time:.1f} s",
-            f"leakage 0.5: bounded, max |e| over the last 20 s = {tail:.2f} remains",
+            f"leakage 0.5 keeps the loop bounded but does not restore tracking: "
+            f"max |e| over the last 20 s = {tail:.2f}",
             sinusoid.diverged, not leaky.diverged,
             {"divergence_time": float(sinusoid.divergence_time or np.nan),
              "leakage_tail_error": tail})
@@ -177,10 +180,15 @@ def _hidden_mode() -> tuple[str, str, bool, bool, dict[str, float]]:
                     - (pair.x2 + pair.u2)[finite]) / np.abs(pair.x2[finite])
     before = float(misfit[(times > 0.01) & (times < 4.99)].max())
     after = float(misfit[times > 5.01].min())
+    late = times > 5.0
+    detected = float(times[late][np.argmax(misfit[late] > 1e3 * before)])
     return ("P2 reverses its input at T = 5 s and diverges under the same controller",
-            f"model validation: relative misfit <= {before:.1e} before T, >= {after:.2f} after",
+            f"model validation detects the switch, it cannot anticipate it: relative misfit "
+            f"<= {before:.1e} before T (no record before T tells the plants apart), "
+            f">= {after:.2f} after, first above 1000 times the pre-T level at "
+            f"t = {detected:.3f} s; the controller must then hand over",
             bool(pair.diverged[1]), after > 1e4 * before,
-            {"misfit_before": before, "misfit_after": after})
+            {"misfit_before": before, "misfit_after": after, "detection_time": detected})
 
 
 def _outside_domain() -> tuple[str, str, bool, bool, dict[str, float]]:

@@ -162,16 +162,16 @@ class Comparison:
 
     def table(self) -> str:
         """A plain-text table of the results."""
-        lines = [f"{'port':<30} {'status':<18} {'RMS matched':>12} {'RMS hidden':>12} "
+        lines = [f"{'port':<36} {'status':<18} {'RMS matched':>12} {'RMS hidden':>12} "
                  f"{'max|dx|':>9} {'seconds':>8}  samples",
-                 f"{'library (solve_ivp ' + self.config.method + ')':<30} {'reference':<18} "
+                 f"{'library (solve_ivp ' + self.config.method + ')':<36} {'reference':<18} "
                  f"{self.library_rms_matched:>12.6f} {self.library_rms_hidden:>12.6f} "
                  f"{'':>9} {'':>8}"]
         for p in self.ports:
             numbers = (f"{p.rms_matched:>12.6f} {p.rms_hidden:>12.6f} {p.max_abs_diff_x:>9.1e}"
                        if p.status == "ok" else f"{'':>12} {'':>12} {'':>9}")
             samples = f"  {p.samples}" if p.samples else ""
-            lines.append(f"{p.language:<30} {p.status:<18} {numbers} {p.seconds:>8.1f}{samples}")
+            lines.append(f"{p.language:<36} {p.status:<18} {numbers} {p.seconds:>8.1f}{samples}")
             if p.status != "ok":
                 lines.append(f"    {p.message.splitlines()[0] if p.message else ''}")
         return "\n".join(lines)
@@ -239,9 +239,9 @@ PORTS: tuple[Port, ...] = (
                                         str(src / "wolfram" / "adaptive_port_ndsolve.wls"),
                                         "--config", str(cfg), "--out", str(out)],
          timeout=600.0, method="NDSolve RK4, MaxStepFraction 1/2000, 4001 points"),
-    Port("Simulink (python-control)", (("python-control",),),
+    Port("Block diagram (Simulink-equivalent)", (("python-control",),),
          lambda p, src, tmp: [], None, timeout=600.0,
-         method="block diagram, RK45, rtol 1e-8", in_process=_block_diagram),
+         method="python-control blocks, RK45, rtol 1e-8", in_process=_block_diagram),
 )
 
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import math
+import re
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -87,6 +88,37 @@ def _number(value: Any, key: str, fmt: str = ".4g") -> Any:
                   f"{escape(text)}</span>")
 
 
+#: ASCII names in the audit's text and the symbols the report typesets them as.
+_SYMBOLS = (
+    ("theta_hat'", "θ̂′"), ("theta_hat", "θ̂"), ("theta_tilde", "θ̃"), ("theta1", "θ₁"),
+    ("theta2", "θ₂"), ("theta", "θ"), ("Delta_bar", "Δ̄"), ("Delta", "Δ"),
+    ("tau_hat", "τ̂"), ("tau", "τ"), ("Gamma^-1", "Γ⁻¹"), ("Gamma", "Γ"), ("phi", "φ"),
+    ("psi", "ψ"), ("rho", "ρ"), ("eps", "ε"), ("sigma", "σ"), ("lambda", "λ"),
+    ("gamma_i", "γᵢ"), ("slope_i^2", "slopeᵢ²"), ("u_c'", "u̇_c"), ("x^3", "x³"),
+    ("x^2", "x²"), ("e^2", "e²"), ("<=", "≤"), (">=", "≥"), ("int ", "∫ "), ("sup ", "sup "),
+)
+_SYMBOL_PATTERN = re.compile("|".join(
+    rf"(?<![A-Za-z_]){re.escape(name)}(?![A-Za-z_])" if name[-1].isalnum() else
+    rf"(?<![A-Za-z_]){re.escape(name)}" for name, _ in _SYMBOLS))
+_SYMBOL_MAP = dict(_SYMBOLS)
+
+
+def typeset(text: str) -> str:
+    """Replace the audit's ASCII names (``theta_hat``, ``Delta``, ``<=``) by symbols."""
+    return _SYMBOL_PATTERN.sub(lambda m: _SYMBOL_MAP[m.group(0)], text)
+
+
+def _value_text(value: Any) -> str:
+    """A configuration value as a reader writes it: no Python reprs."""
+    if value is None:
+        return "none"
+    if isinstance(value, (list, tuple)):
+        return ", ".join(_value_text(v) for v in value)
+    if isinstance(value, float):
+        return format(value, "g")
+    return str(value)
+
+
 def _flag(value: bool, yes: str = "yes", no: str = "no") -> Any:
     from markupsafe import Markup
 
@@ -102,11 +134,39 @@ def _environment(folder: Path) -> Any:
                              lstrip_blocks=True)
     env.filters["num"] = _number
     env.filters["flag"] = _flag
+    env.filters["symbols"] = typeset
+    env.filters["plain"] = _value_text
     return env
 
 
+def build_information(command: str | None = None) -> dict[str, str]:
+    """Where this build comes from: git commit, command line, platform.
+
+    The commit is read with ``git`` from the package's own directory when it is a
+    checkout (with ``+ local changes`` when the tree differs from it); an installed
+    wheel says so instead.
+    """
+    import platform
+    import subprocess
+
+    here = Path(__file__).resolve().parent
+    try:
+        commit = subprocess.run(["git", "-C", str(here), "rev-parse", "HEAD"], check=True,
+                                capture_output=True, text=True, timeout=10).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(here), "status", "--porcelain", "--", "."],
+                               check=True, capture_output=True, text=True,
+                               timeout=10).stdout.strip()
+        commit += " + local changes" if dirty else ""
+    except (OSError, subprocess.SubprocessError):
+        commit = "not built from a git checkout (an installed package)"
+    return {"commit": commit,
+            "command": command or "adaptive_audit.build_report() from Python",
+            "platform": platform.platform(), "machine": platform.machine(),
+            "python": platform.python_version()}
+
+
 def render_html(evidence: Evidence, *, templates: str | Path | None = None,
-                built_at: str | None = None) -> str:
+                built_at: str | None = None, command: str | None = None) -> str:
     """Render ``design_audit.html.j2`` with ``evidence``.
 
     Raises
@@ -124,6 +184,7 @@ def render_html(evidence: Evidence, *, templates: str | Path | None = None,
                            meta=evidence.meta, settings=evidence.settings,
                            figures=evidence.figures,
                            equations={name: equation_data_uri(name) for name in EQUATIONS},
+                           build=build_information(command),
                            built_at=built_at or _dt.datetime.now(_dt.UTC)
                            .isoformat(timespec="seconds"))
 
@@ -174,7 +235,7 @@ def render_pdf(html: str) -> bytes:
 def build_report(settings: ReportSettings | None = None, out: str | Path = "report/build", *,
                  formats: Sequence[str] = ("html", "pdf"), fresh: bool = False,
                  templates: str | Path | None = None,
-                 progress: Progress | None = None) -> ReportBuild:
+                 progress: Progress | None = None, command: str | None = None) -> ReportBuild:
     """Collect the evidence and write ``design_audit.{html,pdf,json}`` into ``out``.
 
     Parameters
@@ -190,6 +251,8 @@ def build_report(settings: ReportSettings | None = None, out: str | Path = "repo
         Template directory (default: :func:`templates_directory`).
     progress : callable, optional
         Receives one line per step.
+    command : str, optional
+        The command line that asked for the build, printed in the report.
 
     Raises
     ------
@@ -206,7 +269,7 @@ def build_report(settings: ReportSettings | None = None, out: str | Path = "repo
                                         progress=progress)
     if progress is not None:
         progress("rendering the report ...")
-    html = render_html(evidence, templates=templates)
+    html = render_html(evidence, templates=templates, command=command)
     files = {folder / f"{REPORT_NAME}.json": evidence.to_json().encode("utf-8")}
     if "html" in formats:
         files[folder / f"{REPORT_NAME}.html"] = html.encode("utf-8")
