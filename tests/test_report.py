@@ -418,3 +418,12 @@ def test_html_only_build_writes_no_pdf(built, tmp_path):
     assert set(build.paths) == {"html", "json"} and not (tmp_path / "design_audit.pdf").exists()
     with pytest.raises(ValueError, match="allowed: html, pdf"):
         build_report(SETTINGS, tmp_path, formats=("docx",))
+
+
+def test_symbols_are_typeset_only_as_whole_names():
+    from adaptive_audit.report import typeset
+
+    assert typeset("theta_hat' = Gamma phi e") == "θ̂′ = Γ φ e"
+    assert typeset("k tau_hat <= 0.1, theta^T phi") == "k τ̂ ≤ 0.1, θᵀ φ"
+    # words that merely contain a name are left alone
+    assert typeset("integrate the tautology; alphabet") == "integrate the tautology; alphabet"

@@ -95,11 +95,11 @@ _SYMBOLS = (
     ("tau_hat", "τ̂"), ("tau", "τ"), ("Gamma^-1", "Γ⁻¹"), ("Gamma", "Γ"), ("phi", "φ"),
     ("psi", "ψ"), ("rho", "ρ"), ("eps", "ε"), ("sigma", "σ"), ("lambda", "λ"),
     ("gamma_i", "γᵢ"), ("slope_i^2", "slopeᵢ²"), ("u_c'", "u̇_c"), ("x^3", "x³"),
-    ("x^2", "x²"), ("e^2", "e²"), ("<=", "≤"), (">=", "≥"), ("int ", "∫ "), ("sup ", "sup "),
+    ("x^2", "x²"), ("e^2", "e²"), ("^T", "ᵀ"), ("<=", "≤"), (">=", "≥"), ("int ", "∫ "),
 )
 _SYMBOL_PATTERN = re.compile("|".join(
-    rf"(?<![A-Za-z_]){re.escape(name)}(?![A-Za-z_])" if name[-1].isalnum() else
-    rf"(?<![A-Za-z_]){re.escape(name)}" for name, _ in _SYMBOLS))
+    (rf"(?<![A-Za-z_]){re.escape(name)}" if name[0].isalnum() else re.escape(name))
+    + (r"(?![A-Za-z_])" if name[-1].isalnum() else "") for name, _ in _SYMBOLS))
 _SYMBOL_MAP = dict(_SYMBOLS)
 
 
