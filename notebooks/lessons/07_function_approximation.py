@@ -32,6 +32,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from adaptive_audit import ultimate_bound_radius
+from adaptive_audit.claims import claim
 from adaptive_audit.approximation import GaussianNetwork, best_weights, simulate_rbf_control
 
 
@@ -74,8 +75,11 @@ plt.show()
 #
 # The controller is $u = -\hat W^T\sigma(x) + \dot r - k e$, with
 # $\dot{\hat W} = \Gamma\sigma(x)e$, $k = 3$ and $\hat W(0) = 0$. With $r = 1.5\sin 0.5t$
-# the state stays in $\Omega$. Section 5's argument, with $\Delta = \varepsilon$,
-# predicts an ultimate bound $\rho = \bar\varepsilon/k$:
+# the state stays in $\Omega$. Section 5's argument, with $\Delta = \varepsilon$, gives
+# $\dot V < 0$ outside the slab $|e| \le \rho = \bar\varepsilon/k$. That is not an ultimate
+# bound: the slab is unbounded in $\tilde W$, so without a $\sigma$-modification or a
+# projection of $\hat W$ nothing proves that $\hat W$ stays bounded (notebook 03). What
+# the run shows is compared with $\rho$ below:
 
 # %%
 inside_run = simulate_rbf_control(plant, network, reference_amplitude=1.5)
@@ -85,7 +89,15 @@ print(f"stayed in Omega: {bool(inside_run.inside.all())};  max |e| over 30-40 s 
       f"{np.max(np.abs(inside_run.error[late])):.4f};  rho = eps_bar / k = {rho:.4f}")
 
 # %% [markdown]
-# The bound holds, and the loop is practically stable: bounded error, not zero error.
+# %%
+claim("in this run the error over 30-40 s stays below rho = eps_bar / k",
+      np.max(np.abs(inside_run.error[late])) < rho,
+      peak=np.max(np.abs(inside_run.error[late])), rho=rho)
+
+# %% [markdown]
+# In this run the error settles below $\rho$: bounded error, not zero error. That is an
+# observation about one run; a guarantee for the whole state needs the robust
+# modification of notebook 03.
 #
 # ## Sending the reference outside $\Omega$
 #
@@ -152,8 +164,9 @@ plt.show()
 #
 # * A universal approximator needs a **domain** $\Omega$ and gives a **residual
 #   bound** $\bar\varepsilon$ on it: 0.084 here with 15 Gaussians, smaller with more.
-# * Inside $\Omega$ the adaptive loop is practically stable, with
-#   $|e| \lesssim \bar\varepsilon/k$.
+# * Inside $\Omega$ the run's error settles below $\bar\varepsilon/k$. The proof alone gives
+#   only $\dot V < 0$ outside the slab $|e| \le \bar\varepsilon/k$; a guarantee for the
+#   weights needs $\sigma$-modification or projection (notebook 03).
 # * Outside, the residual is as large as $f$ itself, and the proof's inequality
 #   fails: the state escapes.
 # * So a complete design needs a **mechanism that keeps the state in $\Omega$**: a
