@@ -163,10 +163,11 @@ def _fast_dynamics() -> tuple[str, str, bool, bool, dict[str, float]]:
 
 def _nonlinear_parameterization() -> tuple[str, str, bool, bool, dict[str, float]]:
     far = simulate_local_gradient(theta_hat0=4.0, final_time=100.0)
-    near = simulate_local_gradient(theta_hat0=1.8, final_time=100.0)
+    near = simulate_local_gradient(theta_hat0=4.0, final_time=100.0, projection=(1.5, 2.5))
     return (f"local gradient from theta_hat = 4: theta_hat(100 s) = {far.theta_hat[-1]:.1f}",
-            f"start inside the known interval (1.8): theta_hat(100 s) = "
-            f"{near.theta_hat[-1]:.4f} (true 2)",
+            f"projection onto the known interval [1.5, 2.5]: theta_hat(100 s) = "
+            f"{near.theta_hat[-1]:.4f} (true 2) in this run; x cos(theta_hat x) changes "
+            "sign on the interval, so no proof covers it",
             bool(far.theta_hat[-1] > 10), bool(abs(near.theta_hat[-1] - 2.0) < 1e-6),
             {"far_final_estimate": float(far.theta_hat[-1]),
              "near_final_estimate": float(near.theta_hat[-1])})

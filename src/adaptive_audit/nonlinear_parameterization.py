@@ -97,10 +97,20 @@ def simulate_local_gradient(name: str = "sin", *, theta: float = 2.0, theta_hat0
                             gamma: float = 5.0, feedback_gain: float = 2.0,
                             reference_amplitude: float = 1.2, reference_frequency: float = 0.8,
                             x0: float = 0.0, final_time: float = 40.0,
-                            dt: float = 0.01) -> LocalGradientRun:
-    """Simulate ``x' = f(x, theta) + u`` under the local-linearization law."""
+                            dt: float = 0.01,
+                            projection: tuple[float, float] | None = None) -> LocalGradientRun:
+    """Simulate ``x' = f(x, theta) + u`` under the local-linearization law.
+
+    ``projection = (low, high)`` keeps the estimate in a known interval: the
+    initial estimate is clipped into it, and the update is set to zero where it
+    would leave (the standard projection, Ioannou and Sun 1996, Ch. 8).
+    """
     f, df = _function(name)
     require_positive(gamma=gamma, feedback_gain=feedback_gain, final_time=final_time, dt=dt)
+    if projection is not None and not (math.isfinite(projection[0])
+                                       and math.isfinite(projection[1])
+                                       and projection[0] < projection[1]):
+        raise ValueError(f"`projection` must be (low, high) with low < high; got {projection!r}.")
     a, w = reference_amplitude, reference_frequency
 
     def rate(t: float, y: np.ndarray) -> list[float]:
@@ -108,9 +118,15 @@ def simulate_local_gradient(name: str = "sin", *, theta: float = 2.0, theta_hat0
         r, r_rate = a * math.sin(w * t), a * w * math.cos(w * t)
         e = x - r
         u = -f(x, estimate) + r_rate - feedback_gain * e
-        return [f(x, theta) + u, gamma * e * df(x, estimate)]
+        update = gamma * e * df(x, estimate)
+        if projection is not None and ((estimate <= projection[0] and update < 0)
+                                       or (estimate >= projection[1] and update > 0)):
+            update = 0.0
+        return [f(x, theta) + u, update]
 
-    run = integrate_on_grid(rate, [x0, theta_hat0], final_time, dt, rtol=1e-9, atol=1e-11)
+    start = theta_hat0 if projection is None else min(max(theta_hat0, projection[0]),
+                                                      projection[1])
+    run = integrate_on_grid(rate, [x0, start], final_time, dt, rtol=1e-9, atol=1e-11)
     x, estimate = run.values
     time = run.time
     remainder = f(x, theta) - f(x, estimate) - df(x, estimate) * (theta - estimate)

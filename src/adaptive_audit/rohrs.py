@@ -57,24 +57,31 @@ def plant_frequency_response(frequency: float | np.ndarray) -> np.ndarray:
 
 def simulate_rohrs(offset: float = 0.3, amplitude: float = 1.85, frequency: float = 16.1, *,
                    gamma: float = 1.0, k_r0: float = 1.14, k_y0: float = -0.65,
-                   leakage: float = 0.0,
+                   leakage: float = 0.0, noise_amplitude: float = 0.0,
+                   noise_frequency: float = 16.1,
                    final_time: float = 100.0, dt: float = 0.01,
                    output_limit: float = 20.0) -> RohrsRun:
     """Simulate the Rohrs loop with ``r = offset + amplitude sin(frequency t)``.
 
     The run stops when ``|y|`` reaches ``output_limit`` (diverged).  ``leakage``
     ``sigma`` adds the sigma-modification ``-sigma (k - k(0))`` to both updates, which
-    pulls the gains back toward their initial values instead of toward zero.
+    pulls the gains back toward their initial values instead of toward zero: it
+    needs ``k(0)`` to be a good prior, and that is knowledge the design assumes.
+    ``noise_amplitude`` adds the output disturbance ``n(t) = noise_amplitude
+    sin(noise_frequency t)`` to the measured output the controller and the
+    adaptive law use (Rohrs et al.'s second mechanism).
     """
     require_positive(gamma=gamma, final_time=final_time, dt=dt, output_limit=output_limit)
     if not (math.isfinite(leakage) and leakage >= 0):
         raise ValueError(f"`leakage` must be >= 0; got {leakage!r}.")
+    if not math.isfinite(noise_amplitude):
+        raise ValueError(f"`noise_amplitude` must be finite; got {noise_amplitude!r}.")
     a2, a1, a0 = _DENOMINATOR
 
     def rate(t: float, s: np.ndarray) -> list[float]:
         x1, x2, x3, ym, kr, ky = s
         r = offset + amplitude * math.sin(frequency * t)
-        y = _NUMERATOR * x1
+        y = _NUMERATOR * x1 + noise_amplitude * math.sin(noise_frequency * t)
         u = kr * r + ky * y
         e = y - ym
         return [x2, x3, -a0 * x1 - a1 * x2 - a2 * x3 + u, -3.0 * ym + 3.0 * r,
