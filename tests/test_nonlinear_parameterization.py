@@ -52,3 +52,13 @@ def test_remainder_obeys_taylors_bound():
     tilde = run.theta - run.theta_hat
     assert np.all(np.abs(run.remainder) <= tilde**2 * run.x**2 / 2 + 1e-12)
     assert np.max(np.abs(run.remainder)) > 0.1  # and it is not small here
+
+
+def test_projection_keeps_the_estimate_in_its_interval():
+    from adaptive_audit.nonlinear_parameterization import simulate_local_gradient
+
+    run = simulate_local_gradient(theta_hat0=4.0, final_time=100.0, projection=(1.5, 2.5))
+    assert run.theta_hat[0] == 2.5  # clipped into the interval
+    assert run.theta_hat.min() >= 1.5 - 1e-9 and run.theta_hat.max() <= 2.5 + 1e-9
+    with pytest.raises(ValueError, match="`projection` must be"):
+        simulate_local_gradient(projection=(2.5, 1.5))

@@ -35,3 +35,29 @@ def test_sinusoid_at_the_crossover_destabilizes():
 def test_bad_arguments():
     with pytest.raises(ValueError, match="`gamma` must be positive"):
         simulate_rohrs(gamma=0.0)
+
+
+def test_output_noise_at_the_critical_frequency_destabilises():
+    """Rohrs et al. (1985), second mechanism: r = 2 is stable, r = 2 with
+    n = 0.5 sin 16.1t is not (drift of k_y, then a burst)."""
+    from adaptive_audit.rohrs import simulate_rohrs
+
+    assert not simulate_rohrs(offset=2.0, amplitude=0.0, final_time=200.0).diverged
+    noisy = simulate_rohrs(offset=2.0, amplitude=0.0, noise_amplitude=0.5, final_time=200.0)
+    assert noisy.diverged and noisy.divergence_time > 20.0
+
+
+def test_the_critical_frequency_is_the_whole_plants_phase_crossover():
+    """Hand calculation: atan(16.1) = 86.45 deg for 2/(s+1); the pair
+    229/(s^2 + 30 s + 229) at s = 16.1j has phase -atan2(483, 229 - 259.21) = -93.58."""
+    import math
+
+    import numpy as np
+
+    from adaptive_audit.rohrs import plant_frequency_response
+
+    pole = math.degrees(math.atan(16.1))
+    pair = math.degrees(math.atan2(30 * 16.1, 229 - 16.1**2))
+    assert pole + pair == pytest.approx(180.0, abs=0.1)
+    measured = np.degrees(np.angle(plant_frequency_response(16.1))) % 360.0
+    assert measured == pytest.approx(-(pole + pair) % 360.0, abs=1e-6)
