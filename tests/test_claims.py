@@ -14,7 +14,8 @@ ROOT = Path(__file__).resolve().parent.parent
 
 #: Lesson notebooks whose prose has been brought under claims (issue: teaching truth);
 #: the others follow, and join this list as they do.
-CLAIMED = ("03_residuals_and_ultimate_bounds", "04_failure_modes", "05_nonlinear_parameterization",
+CLAIMED = ("01_parametric_vs_structural", "02_exact_lyapunov_cancellation",
+           "03_residuals_and_ultimate_bounds", "04_failure_modes", "05_nonlinear_parameterization",
            "06_indistinguishability", "07_function_approximation", "08_structural_audit",
            "09_case_study")
 

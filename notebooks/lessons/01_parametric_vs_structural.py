@@ -32,6 +32,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from adaptive_audit import Configuration, audit_plant, rms_tracking_error, simulate
+from adaptive_audit.claims import claim
+from adaptive_audit.claims import summary as claims_summary
 from adaptive_audit.flowcharts import AUDIT_SEQUENCE, HIDDEN_ASSUMPTIONS, draw_flowchart
 from adaptive_audit.models import fit_in_basis
 
@@ -50,10 +52,20 @@ candidates = {
     "0.8 tanh(x)": lambda x: 0.8 * np.tanh(x),
 }
 print(f"{'f(x)':<36} {'best theta':>18} {'max residual':>13} {'RMS residual':>13}")
+fits = {}
 for name, function in candidates.items():
-    fit = fit_in_basis(function, ("x", "x^3"), (-1.0, 1.0))
+    fit = fits[name] = fit_in_basis(function, ("x", "x^3"), (-1.0, 1.0))
     theta = ", ".join(f"{c:+.3f}" for c in fit.coefficients)
     print(f"{name:<36} {theta:>18} {fit.sup_residual:>13.2e} {fit.rms_residual:>13.2e}")
+lesson, even, odd_abs, odd_tanh = fits.values()
+claim("the lesson's plant is represented exactly (residual below 1e-9)",
+      lesson.sup_residual < 1e-9)
+claim("the even term's best fit leaves the odd part's coefficients unchanged and all of "
+      "0.3 x^2 as residual", np.allclose(even.coefficients, (0.8, -0.4), atol=1e-6)
+      and abs(even.sup_residual - 0.3) < 1e-3)
+claim("x|x| and tanh leave residuals that are small (below 0.1) but not zero (above 1e-3)",
+      all(1e-3 < f.sup_residual < 0.1 for f in (odd_abs, odd_tanh)),
+      x_abs_x=odd_abs.sup_residual, tanh=odd_tanh.sup_residual)
 
 # %% [markdown]
 # The lesson's plant is represented exactly. The even term $0.3x^2$ is invisible to
@@ -75,6 +87,19 @@ for label, run in (("inside P", inside), ("outside P (+0.3x^2)", outside)):
     print(f"{label:<20} RMS {rms_tracking_error(run):.5f}  theta_hat(20 s) = ({estimate})  "
           f"exogenous-residual monitor {audit.identification.unexplained:.4f}")
     print(f"{'':<20} {audit.verdict}")
+outside_audit = audit
+late = inside.time > 20.0 - 4 * np.pi
+claim("outside P the RMS error is larger than inside",
+      rms_tracking_error(outside) > rms_tracking_error(inside),
+      inside=rms_tracking_error(inside), outside=rms_tracking_error(outside))
+claim("and biased: over the last reference period its mean is more than five times the "
+      "matched plant's", abs(np.mean(outside.error[late])) > 5 * abs(np.mean(inside.error[late])),
+      inside=np.mean(inside.error[late]), outside=np.mean(outside.error[late]))
+claim("the audit names assumption 5 (a usable parameterization) and nothing else",
+      outside_audit.failed_assumptions == (5,))
+claim("the residual does work in the Lyapunov budget (|int e Delta dt| above 1e-3)",
+      abs(outside_audit.budget.residual_work) > 1e-3,
+      residual_work=outside_audit.budget.residual_work)
 
 # %%
 fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True, layout="constrained")
@@ -110,16 +135,20 @@ plt.show()
 #
 # ## Section 3: eight assumptions a nonlinear adaptive design makes
 #
-# | # | assumption | what goes wrong without it | seen in |
+# | # | assumption | what goes wrong without it | where these notebooks show it |
 # |---|---|---|---|
-# | 1 | known relative degree | the error equation is wrong; added lag becomes a residual | notebook 09 (hidden actuator) |
-# | 2 | known control direction | the "stabilizing" sign destabilizes | Section 6 |
-# | 3 | nonvanishing input gain | the command needed becomes unbounded | Section 6 |
-# | 4 | matched or strict-feedback uncertainty | cancellation at the input is impossible | Section 6, Problem 3 |
-# | 5 | usable parameterization | no regressor multiplies the parameter error | this notebook, Section 7 |
-# | 6 | stable internal dynamics | output tracking hides a diverging state | Section 6 |
-# | 7 | required signals available | state-feedback proofs do not transfer | Section 3 |
-# | 8 | validity domain | residual bounds hold only on a compact set | Section 9 |
+# | 1 | known relative degree | the error equation is wrong; added lag becomes a residual | notebooks 04 (row 1), 08, 09: the hidden actuator |
+# | 2 | known control direction | the "stabilizing" sign destabilizes | notebook 04 (row 2), notebook 06 |
+# | 3 | nonvanishing input gain | the command needed becomes unbounded | not simulated here: stated by the lesson |
+# | 4 | matched or strict-feedback uncertainty | cancellation at the input is impossible | notebook 04 (row 3), Problem 3 |
+# | 5 | usable parameterization | no regressor multiplies the parameter error | this notebook (the $x^2$ term), notebook 05 |
+# | 6 | stable internal dynamics | output tracking hides a diverging state | notebook 04 (row 4) |
+# | 7 | required signals available | state-feedback proofs do not transfer | not simulated here: every design in these notebooks measures its state |
+# | 8 | validity domain | residual bounds hold only on a compact set | notebook 07, notebook 04 (row 8) |
+#
+# Two rows have no experiment. A gain $b(x)$ that crosses zero (row 3) asks for an
+# unbounded command near the crossing, and an output-feedback design (row 7) needs an
+# observer whose error enters the proof; both are beyond this lesson's plants.
 #
 # The lesson draws the first six as a chain of conditions, any one of which sends
 # the designer back to the model:
@@ -149,3 +178,6 @@ plt.show()
 # * Relative degree, control direction, input gain, uncertainty structure,
 #   parameterization, internal dynamics, signal availability and validity domain
 #   are assumptions, not facts. Audit them first.
+
+# %%
+claims_summary()

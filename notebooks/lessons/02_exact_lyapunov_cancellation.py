@@ -38,6 +38,8 @@ from adaptive_audit import (
     simulate,
     steady_state_error,
 )
+from adaptive_audit.claims import claim
+from adaptive_audit.claims import summary as claims_summary
 
 # %% [markdown]
 # ## The derivation
@@ -106,6 +108,8 @@ print(f"V(0) - V(T) = {run.lyapunov[0] - run.lyapunov[-1]:.8f}")
 print(f"int_0^T k e^2 dt = {simpson(config.feedback_gain * run.error**2, x=run.time):.8f}")
 print(f"largest gap over the run: {gap:.1e}   V non-increasing: "
       f"{bool(np.all(np.diff(run.lyapunov) <= 1e-12))}")
+claim("the identity holds at every sample to 1e-6, and V never increases",
+      gap < 1e-6 and np.all(np.diff(run.lyapunov) <= 1e-12), gap=gap)
 
 # %%
 fig, ax = plt.subplots(figsize=(8, 3.5), layout="constrained")
@@ -128,10 +132,15 @@ plt.show()
 # %%
 long_run = simulate(config.replace(final_time=400.0), "matched")
 theta_error = parameter_error_norm(long_run)
+peaks, errors = [], []
 for end in (20, 100, 200, 300, 400):
     window = (long_run.time > end - 20) & (long_run.time <= end)
-    print(f"({end - 20:>3}, {end:>3}] s: max |e| = {np.max(np.abs(long_run.error[window])):.2e}"
-          f"   ||theta - theta_hat|| at {end} s = {theta_error[window][-1]:.3f}")
+    peaks.append(np.max(np.abs(long_run.error[window])))
+    errors.append(theta_error[window][-1])
+    print(f"({end - 20:>3}, {end:>3}] s: max |e| = {peaks[-1]:.2e}"
+          f"   ||theta - theta_hat|| at {end} s = {errors[-1]:.3f}")
+claim("window by window, the peak error and the parameter error both fall",
+      np.all(np.diff(peaks) < 0) and np.all(np.diff(errors) < 0))
 
 # %% [markdown]
 # The two fall together for a reason. After the first transient, what drives $e$ is
@@ -168,6 +177,25 @@ for name, r in runs.items():
     estimate = ", ".join(f"{v:.3f}" for v in r.theta_hat_final)
     print(f"{name:<22} {excitation_level(r, 20.0):>10.5f} {parameter_error_norm(r)[-1]:>22.4f} "
           f"{estimate:>18} {steady_state_error(r, 5.0):>18.2e}")
+lesson_run, richer_run, still_run = runs.values()
+ratio = excitation_level(richer_run, 20.0) / excitation_level(lesson_run, 20.0)
+claim("all three loops track: max |e| over the last 5 s below 0.01",
+      all(steady_state_error(r, 5.0) < 0.01 for r in runs.values()))
+claim("only the richer reference comes close to theta within a minute: the other two end "
+      "more than ten times as far", min(parameter_error_norm(r)[-1] for r in
+                                        (lesson_run, still_run))
+      > 10 * parameter_error_norm(richer_run)[-1],
+      richer=parameter_error_norm(richer_run)[-1])
+claim(f"the lesson's reference excites the parameters about {ratio:.0f} times less "
+      "(between 50 and 100 times)", 50 < ratio < 100, ratio=ratio)
+claim("its estimates sit within 0.02 of (0.67, 0.05)",
+      np.allclose(lesson_run.theta_hat_final, (0.67, 0.05), atol=0.02),
+      theta_hat=tuple(lesson_run.theta_hat_final))
+claim("and creep toward theta: the 400 s run's parameter error at 400 s is below its 20 s "
+      "value", errors[-1] < errors[0], at_20=errors[0], at_400=errors[-1])
+still = still_run.time > 30.0
+claim("with no reference the estimates stop: they move by less than 1e-6 over 30-60 s",
+      np.max(np.ptp(still_run.theta_hat[still], axis=0)) < 1e-6)
 
 # %%
 fig, ax = plt.subplots(figsize=(8, 3.5), layout="constrained")
@@ -179,9 +207,10 @@ ax.legend()
 plt.show()
 
 # %% [markdown]
-# All three loops track (last column). Only the richer reference identifies
-# $\theta = (0.8, -0.4)$ within a minute. The lesson's reference excites the
-# parameters 70 times less. Its estimates sit near $(0.67, 0.05)$, a different
+# All three loops track (last column). Only the richer reference comes close to
+# $\theta = (0.8, -0.4)$ within a minute, ten times closer than the others. The lesson's reference excites the
+# parameters far less (the claim gives the ratio). Its estimates sit near
+# $(0.67, 0.05)$, a different
 # parameter vector that produces almost the same motion along this trajectory, and
 # creep toward $\theta$ over hundreds of seconds. With no reference they stop
 # wherever the initial transient left them. This is Section 17's first point:
@@ -197,3 +226,10 @@ plt.show()
 #   fast the parameter error the trajectory sees decays.
 # * The estimates converge to $\theta$ only under persistent excitation; the
 #   smallest eigenvalue of the averaged $\phi\phi^T$ measures how much there is.
+#
+# **References.** J.-J. E. Slotine and W. Li, *Applied Nonlinear Control*, Prentice
+# Hall, 1991, Ch. 8 (Barbalat's lemma, adaptive control). P. A. Ioannou and J. Sun,
+# *Robust Adaptive Control*, Prentice Hall, 1996, Ch. 4 (persistent excitation).
+
+# %%
+claims_summary()

@@ -76,21 +76,35 @@ def draw_flowchart(chart: Flowchart, ax: Any, *, highlight: dict[str, str] | Non
     for j, (key, _) in enumerate(chart.side):
         positions[key] = (width + 0.8, middle - j * 1.5 * step)
     labels = dict(chart.chain) | dict(chart.side)
-    for key, (x, y) in positions.items():
-        ax.text(x, y, labels[key], ha="center", va="center", fontsize=9, wrap=True,
-                bbox={"boxstyle": "round,pad=0.4", "facecolor": highlight.get(key, "#eef3fb"),
-                      "edgecolor": "#35598f"})
-    arrow = {"arrowstyle": "-|>", "color": "#35598f", "shrinkA": 14, "shrinkB": 14}
-    for (a, _), (b, _) in zip(chart.chain, chart.chain[1:]):
-        ax.annotate("", xy=positions[b], xytext=positions[a], arrowprops=arrow)
-    for a, b in chart.branches:
-        # End at the side box's left edge, not its centre, so no arrow crosses its text.
-        target = (positions[b][0] - 0.95, positions[b][1])
-        ax.annotate("", xy=target, xytext=positions[a],
-                    arrowprops=arrow | {"connectionstyle": "arc3,rad=-0.1", "color": "#b5523b",
-                                        "shrinkA": 60, "shrinkB": 2})
     ax.set_xlim(-width / 2 - 0.6, width + 2.6 if chart.side else width / 2 + 0.6)
     ax.set_ylim(-(len(chart.chain) - 1) * step - 0.7, 0.7)
     ax.set_title(chart.title, fontsize=10)
     ax.axis("off")
+    boxes = {}
+    for key, (x, y) in positions.items():
+        boxes[key] = ax.text(x, y, labels[key], ha="center", va="center", fontsize=9,
+                             bbox={"boxstyle": "round,pad=0.4",
+                                   "facecolor": highlight.get(key, "#eef3fb"),
+                                   "edgecolor": "#35598f"})
+    arrow = {"arrowstyle": "-|>", "color": "#35598f", "shrinkA": 14, "shrinkB": 14}
+    for (a, _), (b, _) in zip(chart.chain, chart.chain[1:]):
+        ax.annotate("", xy=positions[b], xytext=positions[a], arrowprops=arrow)
+    if chart.branches:
+        # From the chain box's right edge to the side box's left edge, measured on the
+        # drawn boxes, so that every exit visibly leaves its own box.
+        renderer = ax.figure.canvas.get_renderer()
+        to_data = ax.transData.inverted()
+
+        def edges(key: str) -> tuple[float, float]:
+            boxes[key].draw(renderer)
+            extent = boxes[key].get_bbox_patch().get_window_extent(renderer)
+            (left, _), (right, _) = to_data.transform([[extent.x0, extent.y0],
+                                                       [extent.x1, extent.y1]])
+            return float(left), float(right)
+
+        for a, b in chart.branches:
+            source = (edges(a)[1], positions[a][1])
+            target = (edges(b)[0], positions[b][1])
+            ax.annotate("", xy=target, xytext=source,
+                        arrowprops=arrow | {"color": "#b5523b", "shrinkA": 1, "shrinkB": 1})
     return ax
