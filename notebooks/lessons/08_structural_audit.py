@@ -29,7 +29,7 @@
 import matplotlib.pyplot as plt
 import numpy as np
 
-from adaptive_audit import AuditThresholds, Configuration, audit_plant
+from adaptive_audit import AuditThresholds, Configuration, audit_plant, simulate_batch
 from adaptive_audit.audit import ASSUMPTIONS, Verdict
 from adaptive_audit.claims import claim
 from adaptive_audit.claims import summary as claims_summary
@@ -130,11 +130,13 @@ claim("the hidden plant's verdict names assumption 1 (the actuator) and 5 (the d
 taus = [0.005, 0.01, 0.02, 0.05, 0.12, 0.3]
 print(f"{'tau':>6} {'k tau':>6} | {'with d: k tau_hat':>17} {'residual':>9} {'verdict':>27} | "
       f"{'no d: k tau_hat':>15} {'residual':>9} {'verdict':>27}")
+with_runs = simulate_batch([Configuration(actuator_time_constant=t) for t in taus], "hidden")
+without_runs = simulate_batch([Configuration(actuator_time_constant=t, disturbance_amplitude=0.0)
+                               for t in taus], "hidden")
 table = []
-for tau in taus:
-    with_d = audit_plant(Configuration(actuator_time_constant=tau), "hidden")
-    without_d = audit_plant(Configuration(actuator_time_constant=tau, disturbance_amplitude=0.0),
-                            "hidden")
+for tau, with_run, without_run in zip(taus, with_runs, without_runs):
+    with_d = audit_plant(scenario="hidden", trajectory=with_run)
+    without_d = audit_plant(scenario="hidden", trajectory=without_run)
     row = [tau, 3 * tau]
     for audit in (with_d, without_d):
         row += [audit.identification.lag_ratio, audit.identification.unexplained,
