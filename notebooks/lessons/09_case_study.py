@@ -36,10 +36,12 @@ from adaptive_audit import (
     parameter_error_norm,
     rms_tracking_error,
     run_case_study,
+    simulate_batch,
     sweep,
     sweep_grid,
 )
-from adaptive_audit.monitors import filtered_prediction_error
+from adaptive_audit.metrics import estimate_drift_rate
+from adaptive_audit.monitors import estimate_drift, filtered_prediction_error
 from adaptive_audit.claims import claim
 from adaptive_audit.claims import summary as claims_summary
 from adaptive_audit.plotting import plot_estimates, plot_tracking
@@ -65,8 +67,9 @@ plt.show()
 # %% [markdown]
 # As the lesson predicts, the matched plant tracks better, though the 20 s RMS says it
 # weakly: both RMS values are dominated by the start-up transient from $e(0) = 0.25$.
-# The steady state and the estimates' drift tell the story. The hidden plant's
-# estimates wobble at the disturbance's frequency; they do *not* end further from
+# The steady state tells the story. The hidden plant's estimates wobble at the
+# disturbance's frequency, which a trend fitted over a few seconds mistakes for drift
+# (section 2). They do *not* end further from
 # $\theta$ than the matched loop's, so the final parameter error does not separate the
 # plants either. The estimator is doing its job on a model that is wrong: a model
 # set-membership failure, not an estimator bug.
@@ -80,9 +83,14 @@ claim("the matched plant's 20 s RMS error is smaller",
 claim("over the last 5 s the hidden plant's peak error is more than three times the "
       "matched one's", hidden_summary.steady_state_error > 3 * matched_summary.steady_state_error,
       matched=matched_summary.steady_state_error, hidden=hidden_summary.steady_state_error)
-claim("the hidden plant's estimates drift more than twice as fast",
-      hidden_summary.drift_rate > 2 * matched_summary.drift_rate,
-      matched=matched_summary.drift_rate, hidden=hidden_summary.drift_rate)
+period_start = 20.0 - 4 * np.pi  # one reference period before the end
+claim("fitted over the last 5 s, the hidden plant's estimates seem to drift more than twice "
+      "as fast; over one reference period, in V's metric, they move no faster",
+      hidden_summary.drift_rate > 2 * matched_summary.drift_rate
+      and estimate_drift(case.hidden, period_start) <= estimate_drift(case.matched, period_start),
+      five_s_matched=matched_summary.drift_rate, five_s_hidden=hidden_summary.drift_rate,
+      period_matched=estimate_drift(case.matched, period_start),
+      period_hidden=estimate_drift(case.hidden, period_start))
 claim("both loops end about as far from theta (within 0.01), the hidden one no further",
       abs(errors["hidden"] - errors["matched"]) < 0.01 and errors["hidden"] <= errors["matched"],
       matched=errors["matched"], hidden=errors["hidden"])
@@ -103,47 +111,52 @@ claim("the matched loop tracks within a hundredth over the last 5 s, with theta_
       theta2_hat=estimate[1], error_norm=errors["matched"])
 
 # %% [markdown]
-# ## 2. Parameter drift can be a structural diagnostic
+# ## 2. Is parameter drift a structural diagnostic?
 #
 # Sweep the actuator's time constant with the disturbance off, so that the actuator
-# is the only departure. Without it, $\tau \to 0$ recovers the matched plant. Compare
-# the estimates' drift with the matched plant's, a fixed baseline:
+# is the only departure. Without it, $\tau \to 0$ recovers the matched plant. Measure
+# the estimates' trend two ways: a straight line fitted over the last 5 s (the
+# library's `drift_rate`, in 1/s per estimate), and the audit's drift monitor, fitted
+# over one reference period $4\pi$ s and weighted as $V$ weighs the two estimates.
 
 # %%
 taus = np.geomspace(0.005, 0.4, 12)
-tau_sweep = sweep_grid(Configuration(disturbance_amplitude=0.0), "hidden",
-                       {"actuator_time_constant": taus})
-baseline = case.summaries[0].drift_rate
-print(f"matched plant: drift {baseline:.5f} 1/s")
-print(f"{'tau':>7} {'RMS e':>8} {'drift':>9}")
-for tau, rms, drift in zip(taus, tau_sweep.rms_error, tau_sweep.drift_rate):
-    print(f"{tau:>7.3f} {rms:>8.4f} {drift:>9.5f}")
+tau_runs = simulate_batch([Configuration(disturbance_amplitude=0.0, actuator_time_constant=t)
+                           for t in taus], "hidden")
+short = np.array([estimate_drift_rate(run, 5.0) for run in tau_runs])
+period = np.array([estimate_drift(run, period_start) for run in tau_runs])
+short_base = case.summaries[0].drift_rate
+period_base = estimate_drift(case.matched, period_start)
+print(f"matched plant: 5 s trend {short_base:.5f} 1/s, one-period drift {period_base:.5f}")
+print(f"{'tau':>7} {'5 s trend':>10} {'one-period drift':>17}")
+for tau, a, b in zip(taus, short, period):
+    print(f"{tau:>7.3f} {a:>10.5f} {b:>17.5f}")
 fig, ax = plt.subplots(figsize=(7, 3.5), layout="constrained")
-ax.loglog(taus, tau_sweep.drift_rate, "o-", label="hidden actuator, no d(t)")
-ax.axhline(baseline, color="k", ls="--", label="matched plant")
-ax.set(xlabel="actuator time constant tau [s]", ylabel="estimate drift rate [1/s]",
-       title="Past tau ~ 0.05 s, drift grows with the unmodelled lag")
+ax.loglog(taus, short / short_base, "o-", label="5 s trend / matched")
+ax.loglog(taus, period / period_base, "s-", label="one-period drift / matched")
+ax.axhline(1.0, color="k", ls="--", lw=1)
+ax.set(xlabel="actuator time constant tau [s]", ylabel="relative to the matched plant",
+       title="A short window reads the wobble as drift")
 ax.legend()
 plt.show()
 
 # %%
 small = taus < 0.05
-claim("below tau = 0.05 s the drift is smaller than the matched plant's",
-      np.all(tau_sweep.drift_rate[small] < baseline),
-      largest=np.max(tau_sweep.drift_rate[small]), baseline=baseline)
-claim("at tau = 0.4 s it is more than nine times the baseline",
-      tau_sweep.drift_rate[-1] > 9 * baseline, drift=tau_sweep.drift_rate[-1],
-      ratio=tau_sweep.drift_rate[-1] / baseline)
-claim("from tau = 0.05 s on it grows with tau",
-      np.all(np.diff(tau_sweep.drift_rate[~small]) > 0))
+claim("the 5 s trend grows with tau from 0.05 s on, to more than nine times the matched "
+      "plant's at 0.4 s", np.all(np.diff(short[~small]) > 0) and short[-1] > 9 * short_base,
+      ratio=short[-1] / short_base)
+claim("over one reference period the drift never exceeds the matched plant's, and falls as "
+      "tau grows", np.all(period <= period_base * 1.001) and np.all(np.diff(period) < 0),
+      largest_ratio=np.max(period / period_base))
 
 # %% [markdown]
-# The diagnostic is one-sided. Below $\tau \approx 0.05$ s the drift is no larger than
-# the matched plant's, and is even smaller: a small lag only nudges the estimates,
-# and their residual trend is set by the slow excitation (notebook 02). From there
-# on it grows with $\tau$, to about nine times the baseline at $\tau = 0.4$ s.
-# Persistent drift points at omitted physics, but its absence does not prove that
-# nothing was omitted.
+# The two measures disagree, and the short one is wrong. Over 5 s, less than half
+# of the reference's period, the estimates' periodic wobble with the reference looks
+# like a trend, and the actuator's lag enlarges the wobble. Over a whole period, in
+# $V$'s metric, the estimates move no faster than in the matched plant. Drift,
+# measured properly, does not reveal the actuator here. What does is identifying the
+# input channel's lag (notebook 08). A drift monitor is still worth having, for the
+# drift of notebook 03, but its window must cover the reference's period.
 #
 # ## 3. High adaptation gain is not a substitute for model validation
 #
@@ -175,12 +188,10 @@ plt.show()
 gains = [1.0, 3.0, 10.0, 30.0, 100.0]
 k_results = {s: sweep_grid(Configuration(), s, {"feedback_gain": gains})
              for s in ("matched", "hidden")}
-print(f"{'k':>6} | {'matched: max|e| 15-20 s':>24} | {'hidden: max|e| 15-20 s':>23} "
-      f"{'hidden drift':>13}")
+print(f"{'k':>6} | {'matched: max|e| 15-20 s':>24} | {'hidden: max|e| 15-20 s':>23}")
 for i, k in enumerate(gains):
     print(f"{k:>6.0f} | {k_results['matched'].steady_state_error[i]:>24.4f} | "
-          f"{k_results['hidden'].steady_state_error[i]:>23.4f} "
-          f"{k_results['hidden'].drift_rate[i]:>13.5f}")
+          f"{k_results['hidden'].steady_state_error[i]:>23.4f}")
 
 k_audits = {k: audit_plant(Configuration(feedback_gain=k), "hidden") for k in (3.0, 100.0)}
 for k, audit in k_audits.items():
@@ -308,8 +319,9 @@ claim("after the start-up transient (8 s) the hidden plant's running prediction 
 #
 # 1. The matched loop tracks while its estimates stay far from $\theta$: tracking is
 #    no proof of parameter correctness.
-# 2. Past a few hundredths of a second, drift grows with the unmodelled lag: a
-#    one-sided diagnostic.
+# 2. A trend fitted over less than a reference period reads the estimates' wobble as
+#    drift; over a full period the hidden plant's estimates drift no faster. The
+#    lag in the input channel, identified online, is what reveals the actuator.
 # 3. Raising $\Gamma$ helps the right model and, past a point, hurts the wrong one.
 # 4. Leakage, projection and e-modification bound the estimates, but the audit still
 #    says *revise*.
