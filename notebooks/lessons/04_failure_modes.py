@@ -293,18 +293,11 @@ assert leaving.diverged and not governed.diverged and governed.inside.all()
 # %% [markdown]
 # ## The table, measured
 #
-# The library runs the same eight experiments in `measure_failure_modes`, and the
-# design-audit report prints this table from it: the lesson's row, what the failure
-# measured, and what the response measured.
-
-# %%
-from adaptive_audit.failure_table import measure_failure_modes
-
-rows = measure_failure_modes()
-for row in rows:
-    print(f"{row.number}. {row.structural_error}\n   failure:  {row.failure}\n"
-          f"   response: {row.response}: {row.remedy}")
-assert len(rows) == 8 and all(row.failed and row.remedied for row in rows)
+# The library runs the same eight experiments in
+# `adaptive_audit.failure_table.measure_failure_modes`, and the design-audit report
+# prints Section 6's table from it: the lesson's row, what the failure measured, and
+# what the response measured (`tests/test_failure_table.py` checks that every row
+# reproduces). The figure below puts the eight side by side.
 
 # %%
 fixed_wrong = simulate_input_direction("fixed sign", b=-2.0)

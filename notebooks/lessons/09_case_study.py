@@ -193,7 +193,8 @@ for i, k in enumerate(gains):
     print(f"{k:>6.0f} | {k_results['matched'].steady_state_error[i]:>24.4f} | "
           f"{k_results['hidden'].steady_state_error[i]:>23.4f}")
 
-k_audits = {k: audit_plant(Configuration(feedback_gain=k), "hidden") for k in (3.0, 100.0)}
+k_audits = {3.0: audit_plant(scenario="hidden", trajectory=case.hidden),
+            100.0: audit_plant(Configuration(feedback_gain=100.0), "hidden")}
 for k, audit in k_audits.items():
     print(f"hidden plant, k = {k:>3.0f}: online k tau_hat {audit.identification.lag_ratio:.3g}, "
           f"peak |u_c| {audit.answers[5].evidence['peak_command']:.1f}, residual's work "

@@ -112,7 +112,7 @@ plt.show()
 # NBVAL_IGNORE_OUTPUT
 cpp = select_ports(["c++"])
 errors = {}
-for dt in (0.04, 0.02, 0.01, 0.005):
+for dt in (0.04, 0.02, 0.01):
     result = compare_ports(config.replace(dt=dt), cpp).ports[0]
     if result.status != "ok":
         print("C++ toolchain not available here:", result.message)

@@ -56,7 +56,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-from scipy import signal
 
 from adaptive_audit.configuration import Configuration, Scenario
 from adaptive_audit.models import regressor
@@ -98,6 +97,8 @@ def causal_filter(values: np.ndarray, dt: float, numerator: Sequence[float],
     state: pass a signal that starts at 0 (subtract its first sample) when its
     derivative is filtered.
     """
+    from scipy import signal  # here, not at import: scipy.signal takes half a second to load
+
     b, a = signal.bilinear(list(numerator), list(denominator), fs=1.0 / dt)
     return signal.lfilter(b, a, values)
 
