@@ -17,7 +17,7 @@ ROOT = Path(__file__).resolve().parent.parent
 CLAIMED = ("01_parametric_vs_structural", "02_exact_lyapunov_cancellation",
            "03_residuals_and_ultimate_bounds", "04_failure_modes", "05_nonlinear_parameterization",
            "06_indistinguishability", "07_function_approximation", "08_structural_audit",
-           "09_case_study")
+           "09_case_study", "10_four_language_comparison")
 
 
 def test_a_claim_that_holds_is_printed_with_its_values(capsys):

@@ -34,6 +34,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from adaptive_audit import Configuration, rms_tracking_error, simulate
+from adaptive_audit.claims import claim
+from adaptive_audit.claims import summary as claims_summary
 from adaptive_audit.ports import PORTS, compare_ports, select_ports
 
 config = Configuration()  # the lesson's defaults
@@ -68,6 +70,25 @@ for result in ran:
     # ... and follows the library's trajectory to far better than those six digits.
     assert result.max_abs_diff_x < 1e-6
 print("every port that ran reproduces 0.038922 / 0.045067 and the library's x(t) to 1e-6")
+by_name = {r.language: r for r in ran}
+
+
+def when_ran(names, statement, holds):
+    """A claim about ports, made only where their toolchains ran (else said so)."""
+    if all(name in by_name for name in names):
+        claim(statement, holds())
+    else:
+        print(f"not checked here (toolchain missing): {statement}")
+
+
+when_ran(("C++17", "Java 17"), "C++ and Java agree with each other to 1e-13, and with the "
+         "library to between 1e-12 and 1e-10",
+         lambda: np.max(np.abs(by_name["C++17"].data[:, 3] - by_name["Java 17"].data[:, 3]))
+         < 1e-13 and all(1e-12 < by_name[n].max_abs_diff_x < 1e-10 for n in ("C++17", "Java 17")))
+when_ran(("MATLAB/Octave", "Block diagram (Simulink-equivalent)"),
+         "the adaptive ports (ode45, RK45) differ from the library by between 1e-10 and 1e-8",
+         lambda: all(1e-10 < by_name[n].max_abs_diff_x < 1e-8
+                     for n in ("MATLAB/Octave", "Block diagram (Simulink-equivalent)")))
 
 # %% [markdown]
 # ## Trajectories and differences
@@ -124,10 +145,13 @@ for coarser, finer in zip(steps, steps[1:]):
     ratio = errors[coarser] / errors[finer]
     print(f"error ratio for dt {coarser} -> {finer}: {ratio:.1f}")
     assert 12 < ratio < 20  # fourth order: 16
+if 0.01 in errors:
+    claim(f"at h = 0.01 the RK4 error is {errors[0.01]:.1e}, between 3e-9 and 1.2e-8",
+          3e-9 < errors[0.01] < 1.2e-8)
 
 # %% [markdown]
-# At `h = 0.01` the RK4 error is about `6e-9`. This is the accuracy to expect of the
-# Mathics3 port, and the test suite checks it there.
+# The claim above gives the RK4 error at `h = 0.01`: the accuracy to expect of the
+# Mathics3 port, which the test suite checks there.
 
 # %% [markdown]
 # ## Difference 2: the grid the RMS is averaged over
@@ -138,14 +162,20 @@ for coarser, finer in zip(steps, steps[1:]):
 # step points. With the *same* trajectory (the library's), the three grids give:
 
 # %%
+grid_rms = {}
 for points in (20001, 4001, 2001):
     grid_config = config.replace(dt=config.final_time / (points - 1))
-    values = [rms_tracking_error(simulate(grid_config, s)) for s in ("matched", "hidden")]
+    values = grid_rms[points] = [rms_tracking_error(simulate(grid_config, s))
+                                 for s in ("matched", "hidden")]
     print(f"{points:>6} points: matched {values[0]:.6f}   hidden {values[1]:.6f}")
+spread = max(abs(grid_rms[p][i] / grid_rms[20001][i] - 1) for p in (4001, 2001) for i in (0, 1))
+claim(f"the coarser grids' RMS values differ from the finest's by up to {100 * spread:.2f} %, "
+      "less than one percent but far above any integration error", 1e-3 < spread < 1e-2)
 
 # %% [markdown]
-# The differences appear in the fourth significant digit. They are larger than any
-# integration error above, and they have nothing to do with the solver. The sample
+# The differences reach a few tenths of a percent (the claim gives the largest). They
+# are far larger than any integration error above, and they have nothing to do with
+# the solver. The sample
 # mean over a grid of `N` points that includes both ends is the trapezoid rule plus
 # half of each end point's weight:
 #
@@ -198,7 +228,8 @@ if result.status == "ok":
     first_nan = result.data[np.isnan(result.data[:, 2]), 0][0]
     print(f"C++ port: first NaN sample at t = {first_nan:.3f} s "
           f"(the first sample past the limit)")
-    assert 0 < first_nan - run.divergence_time <= 2 * escape.dt
+    claim("the C++ port's first NaN comes within two output steps after the library's event",
+          0 < first_nan - run.divergence_time <= 2 * escape.dt)
 
 # %% [markdown]
 # The two agree to within one output step: the RK4 program notices the divergence at
@@ -215,3 +246,7 @@ if result.status == "ok":
 # * An RMS figure belongs to its sampling grid: the end points weigh `1/(2N)` each,
 #   and `e(0)` is large. Compare programs on the same grid.
 # * A NaN fill and a terminal event report the same divergence, to within one step.
+
+# %%
+# NBVAL_IGNORE_OUTPUT
+claims_summary()
