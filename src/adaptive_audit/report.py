@@ -108,6 +108,65 @@ def typeset(text: str) -> str:
     return _SYMBOL_PATTERN.sub(lambda m: _SYMBOL_MAP[m.group(0)], text)
 
 
+_NUMBER_IN_TEXT = re.compile(r"(?<![\w.])-?\d+\.\d+(?:e[-+]?\d+)?(?![\w.])|"
+                             r"(?<![\w.])-?\d(?:\.\d+)?e[-+]?\d+(?![\w.])")
+
+
+def _flatten(data: Any, prefix: str) -> list[tuple[str, float]]:
+    """Every finite number in ``data`` with its dotted key."""
+    found: list[tuple[str, float]] = []
+    if isinstance(data, dict):
+        for key, value in data.items():
+            found += _flatten(value, f"{prefix}.{key}")
+    elif isinstance(data, (list, tuple)):
+        for index, value in enumerate(data):
+            found += _flatten(value, f"{prefix}.{index}")
+    elif isinstance(data, (int, float)) and not isinstance(data, bool) and \
+            math.isfinite(data):
+        found.append((prefix, float(data)))
+    return found
+
+
+def _formats_as(value: float, text: str) -> bool:
+    """Whether ``value`` printed with the digits ``text`` shows is ``text``."""
+    mantissa = text.lower().split("e")[0].lstrip("-")
+    if "e" in text.lower():
+        digits = len(mantissa.replace(".", "").lstrip("0"))
+        candidates = [format(value, f".{max(digits - 1, 0)}e")]
+    else:
+        decimals = len(mantissa.split(".")[1])
+        significant = len(mantissa.replace(".", "").lstrip("0"))
+        candidates = [format(value, f".{decimals}f"), format(value, f".{significant}g")]
+    return any(c.replace("e-0", "e-").replace("e+0", "e+") ==
+               text.replace("e-0", "e-").replace("e+0", "e+") for c in candidates)
+
+
+def tag_numbers(text: str, data: Any, prefix: str) -> Any:
+    """Typeset ``text`` and give each decimal number in it the ``data-key`` it comes from.
+
+    A number is tagged with the first entry of ``data`` (searched depth first, its
+    keys under ``prefix``) that prints as that number with the digits shown;
+    numbers no entry explains are left as text.
+    """
+    from markupsafe import Markup, escape
+
+    candidates = _flatten(data, prefix)
+    typeset_text = typeset(text)
+    pieces, last = [], 0
+    for match in _NUMBER_IN_TEXT.finditer(typeset_text):
+        number = match.group(0)
+        key = next((k for k, v in candidates if _formats_as(v, number)), None)
+        if key is None:
+            continue
+        value = dict(candidates)[key]
+        pieces.append(escape(typeset_text[last:match.start()]))
+        pieces.append(Markup(f'<span class="num" data-key="{escape(key)}" '
+                             f'data-value="{value!r}">{escape(number)}</span>'))
+        last = match.end()
+    pieces.append(escape(typeset_text[last:]))
+    return Markup("").join(pieces)
+
+
 def _value_text(value: Any) -> str:
     """A configuration value as a reader writes it: no Python reprs."""
     if value is None:
@@ -135,6 +194,7 @@ def _environment(folder: Path) -> Any:
     env.filters["num"] = _number
     env.filters["flag"] = _flag
     env.filters["symbols"] = typeset
+    env.filters["tagged"] = tag_numbers
     env.filters["plain"] = _value_text
     return env
 
