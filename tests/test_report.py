@@ -427,3 +427,12 @@ def test_symbols_are_typeset_only_as_whole_names():
     assert typeset("k tau_hat <= 0.1, theta^T phi") == "k τ̂ ≤ 0.1, θᵀ φ"
     # words that merely contain a name are left alone
     assert typeset("integrate the tautology; alphabet") == "integrate the tautology; alphabet"
+
+
+def test_every_figure_and_table_has_a_caption(built):
+    build, _, _ = built
+    html = build.paths["html"].read_text(encoding="utf-8")
+    tables = re.findall(r"<table[^>]*>\s*(<caption>)?", html)
+    figures = re.findall(r"<figure[^>]*>.*?</figure>", html, flags=re.S)
+    assert tables and all(caption for caption in tables)
+    assert figures and all("<figcaption>" in figure for figure in figures)
