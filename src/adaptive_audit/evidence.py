@@ -34,6 +34,7 @@ from adaptive_audit.audit import ASSUMPTIONS, SCREENS, StructuralAudit, audit_pl
 from adaptive_audit.configuration import Configuration, Scenario
 from adaptive_audit.experiments import run_case_study
 from adaptive_audit.metrics import (
+    final_parameter_error,
     residual_bound,
     rms_tracking_error,
     steady_state_error,
@@ -164,8 +165,7 @@ def _audit_data(audit: StructuralAudit) -> dict[str, Any]:
         "identified_theta": [_finite(v) for v in ident.theta],
         "rms_error": rms_tracking_error(run),
         "theta_hat_final": [float(v) for v in run.theta_hat_final],
-        "final_parameter_error": _finite(
-            float(np.linalg.norm(run.parameter_error[run.finite][-1]))),
+        "final_parameter_error": _finite(final_parameter_error(run)),
         "residual_sup": _finite(residual_bound(run)),
         "residual_sup_window": _finite(residual_bound(run, window)),
         "steady_state_error": _finite(steady_state_error(run, window)),
@@ -221,6 +221,7 @@ def _case_study(settings: ReportSettings, state: dict[str, Any],
     audits = {s.value: audit_plant(settings.configuration, s, thresholds=settings.thresholds,
                                    trajectory=run)
               for s, run in ((Scenario.MATCHED, case.matched), (Scenario.HIDDEN, case.hidden))}
+    state["audits"] = audits  # in memory only, for the later steps
     state["data"]["plants"] = {name: _audit_data(a) for name, a in audits.items()}
     state["data"]["assumptions"] = _register(audits)
     pair = [case.matched, case.hidden]
@@ -263,7 +264,7 @@ def _remedies(settings: ReportSettings, state: dict[str, Any],
     cfg = settings.configuration
     hidden = cfg.resolved(Scenario.HIDDEN)
     rows = []
-    baseline = audit_plant(cfg, Scenario.HIDDEN, thresholds=settings.thresholds)
+    baseline = state["audits"][Scenario.HIDDEN.value]  # the case study's, not run again
     window_start = baseline.identification.start
 
     def tail_peak(time: np.ndarray, error: np.ndarray) -> float:

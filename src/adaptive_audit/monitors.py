@@ -234,7 +234,6 @@ def identify_plant(run: Trajectory, *, window: float | None = None,
     phi_r = regressor(cfg.basis, run.reference)
     instruments = np.stack([smooth(phi_r[0]), smooth(phi_r[1]), rate(phi_r[0]),
                             rate(phi_r[1])], axis=1)
-    predicted = smooth(run.theta_hat[:, 0] * phi[0] + run.theta_hat[:, 1] * phi[1])
 
     inside = run.time >= start - 1e-9
     y, g, z = target[inside], columns[inside], instruments[inside]
@@ -252,7 +251,7 @@ def identify_plant(run: Trajectory, *, window: float | None = None,
     return PlantIdentification(
         start, end, (float(beta[0]), float(beta[1])), lag, cfg.feedback_gain * lag,
         float(np.sqrt(np.mean(unexplained**2))),
-        float(np.sqrt(np.mean((y - predicted[inside]) ** 2))), excitation)
+        float(np.sqrt(np.mean(filtered_prediction_error(run, lam)[inside] ** 2))), excitation)
 
 
 def estimate_drift(run: Trajectory, start: float) -> float:
