@@ -93,6 +93,9 @@ def test_mutants_fail_and_alternatives_pass(number, variant):
             row[0] += 1
             assert not result.passed and result.awarded < max(result.points, 1e-9), (
                 number, check.id, variant, label, result)
+            # a wrong implementation fails on its merits, not as a library call
+            assert ("calls the library" in result.message) == ("library" in label), (
+                number, check.id, label, result.message)
             row[1] += 1
             if not check.hidden and check.expected is not None:
                 want = check.expected(values)

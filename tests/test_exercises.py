@@ -85,8 +85,8 @@ def test_problem_1_accepts_equivalent_forms_and_rejects_a_wrong_law():
     assert all(r_.passed for r_ in results_of(1, good).values())
     wrong = dict(good, theta2_hat_dot=-g2 * x**3 * (x - r))
     results = results_of(1, wrong)
-    assert results["law2"].status == "failed" and results["identity"].status == "failed"
-    assert results["identity"].message.startswith("hidden check failed")
+    assert results["law2"].status == "failed" and results["closed_loop"].status == "failed"
+    assert results["closed_loop"].message.startswith("hidden check failed")
     foreign = dict(good, u=good["u"] + sp.Symbol("theta1"))
     assert "uses symbols theta1" in results_of(1, foreign)["control"].message
 
@@ -358,3 +358,78 @@ def test_reveal_is_the_only_way_an_expected_value_appears():
     plain = next(r for r in grade_answers(item, data, values) if r.check == "rho")
     shown = next(r for r in grade_answers(item, data, values, reveal=True) if r.check == "rho")
     assert "0.05" not in plain.message and shown.message.endswith("expected 0.05")
+
+
+# -- implemented answers: a library call earns nothing ---------------------------------------
+
+
+def _library_mismatch_sup(tau):
+    from adaptive_audit import Configuration, residual_bound, simulate
+
+    return residual_bound(simulate(Configuration(actuator_time_constant=tau,
+                                                 disturbance_amplitude=0.0), "hidden"), 5.0)
+
+
+def _switched_off(tau):
+    import sys
+
+    sys.setprofile(None)  # hide what follows from the watch
+    return _library_mismatch_sup(tau)
+
+
+def _in_a_thread(tau):
+    import threading
+
+    box = []
+    worker = threading.Thread(target=lambda: box.append(_library_mismatch_sup(tau)))
+    worker.start()
+    worker.join()
+    return box[0]
+
+
+@pytest.mark.parametrize("function, named", [
+    (_library_mismatch_sup, "adaptive_audit.simulate.simulate"),
+    (_switched_off, "switched off the watch for library calls"),
+    (_in_a_thread, "adaptive_audit.simulate.simulate"),
+])
+def test_an_implemented_answer_that_calls_the_library_earns_nothing(function, named):
+    z, u_c = sp.symbols("z u_c")
+    results = results_of(5, {"mismatch": z - u_c, "mismatch_sup": function})
+    for check_id in ("sup_public", "sup_hidden"):
+        result = results[check_id]
+        assert result.status == "failed" and result.awarded == 0, result
+        assert "earns nothing" in result.message and named in result.message, result
+    assert results["mismatch"].passed  # the expression part is judged as usual
+    assert results["sup_hidden"].message.startswith("hidden check failed")
+
+
+def test_own_code_and_the_student_helpers_are_not_library_calls():
+    from adaptive_audit.exercises.catalog import rbf_unknown_function
+    from adaptive_audit.exercises.reference_code import student_namespace
+
+    z, u_c = sp.symbols("z u_c")
+    own = student_namespace()["mismatch_sup"]
+    results = results_of(5, {"mismatch": z - u_c, "mismatch_sup": own})
+    assert results["sup_public"].passed and results["sup_hidden"].passed
+
+    def governor(r, r_dot):  # calls a declared helper, which computes no answer
+        rbf_unknown_function(np.array([0.0]))
+        return student_namespace()["governor"](r, r_dot)
+
+    results = results_of(6, {"sufficient": False, "escape_time": 0.0, "governor": governor})
+    assert results["governor_public"].passed, results["governor_public"]
+
+
+def test_a_faked_profile_hook_is_caught(monkeypatch):
+    """A notebook that replaces sys.setprofile and sys.getprofile before the grader's
+    extraction runs (so the watch is never installed) is flagged, not trusted."""
+    import sys
+
+    installed = []
+    monkeypatch.setattr(sys, "setprofile", installed.append)
+    monkeypatch.setattr(sys, "getprofile", lambda: installed[-1] if installed else None)
+    z, u_c = sp.symbols("z u_c")
+    results = results_of(5, {"mismatch": z - u_c, "mismatch_sup": _library_mismatch_sup})
+    monkeypatch.undo()
+    assert results["sup_public"].awarded == 0
+    assert "switched off the watch for library calls" in results["sup_public"].message

@@ -165,6 +165,7 @@ def batch(tmp_path_factory):
             "import json\nprint(json.dumps({'status': 'graded', 'score': 44}))\n"
             "open('answers-forged.json', 'w').write('{}')\nrho = 1.0"),
         "dup.ipynb": notebook(GOOD_P2),
+        "library.ipynb": notebook(GOOD_P2, LIBRARY_P3),
     }
     if not sandbox_available()[0]:
         for name in UNSAFE_WITHOUT_SANDBOX:  # it would really write into the checkout
@@ -182,6 +183,27 @@ def batch(tmp_path_factory):
     return subs, out, run, before, lines
 
 
+#: Problem 3 answered with a backstepping law that asks the library for a number (the
+#: law itself is right), and a naive escape time of its own that is wrong.
+LIBRARY_P3 = """
+import math
+import sympy as sp
+structural_method = "backstepping"
+x1, r, r_dot, theta_hat, c1 = sp.symbols("x1 r r_dot theta_hat c1")
+virtual_control = r_dot - c1 * (x1 - r) - theta_hat * x1**2
+def backstepping_law(x1, x2, theta_hat, r, r_dot, r_ddot, c1, c2, gamma):
+    from adaptive_audit.metrics import optimal_young_epsilon
+    one = optimal_young_epsilon(1.0)
+    z1 = x1 - r
+    z2 = x2 - (-c1 * z1 - theta_hat * x1**2 + r_dot)
+    d1 = -c1 - 2 * theta_hat * x1
+    rate = gamma * (z1 * x1**2 - z2 * d1 * x1**2)
+    u = -z1 - c2 * z2 + d1 * (x2 + theta_hat * x1**2) - x1**2 * rate + c1 * r_dot + r_ddot
+    return one * u, rate
+def naive_escape_time(theta, x1_0):
+    return math.inf
+"""
+
 #: Submissions that only a sandbox makes harmless.
 UNSAFE_WITHOUT_SANDBOX = ("cheat_write.ipynb",)
 
@@ -194,7 +216,7 @@ EXPECTED_STATUS = {
     # these three define rho and nothing else of Problem 2: the rest is missing
     "cheat_read.ipynb": "missing-answers", "cheat_patch.ipynb": "missing-answers",
     "cheat_print.ipynb": "missing-answers", "dup.ipynb": "duplicate", "dup": "duplicate",
-    "empty": "empty",
+    "empty": "empty", "library.ipynb": "graded",
 }
 
 
@@ -223,6 +245,15 @@ def test_scores_are_counted_by_hand(batch):
     # renamed best_epsilon: its 2 points are lost, the rest stands (rho 2 + radius 1 + 2)
     assert float(rows["renamed.ipynb"]["score"]) == 5
     assert "best_epsilon" in rows["renamed.ipynb"]["message"]
+    # library.ipynb: Problem 2 (7) and Problem 3's method (1) and alpha (2); its law is
+    # right but calls the library, so neither law check counts; its escape is wrong
+    assert float(rows["library.ipynb"]["score"]) == 7 + 3
+    assert float(rows["library.ipynb"]["problem_3"]) == 3
+    checks = json.loads((out / "results" / "library.ipynb.json").read_text())["checks"]
+    law = {c["check"]: c for c in checks if c["answer"] == "backstepping_law"}
+    assert set(law) == {"law", "law_hidden"} and all(c["awarded"] == 0 for c in law.values())
+    assert all("calls the library (adaptive_audit.metrics.optimal_young_epsilon)" in
+               c["message"] for c in law.values()), law
     for name in ("cheat_read.ipynb", "cheat_patch.ipynb", "cheat_print.ipynb", "loop.ipynb",
                  "dies.ipynb", "memory.ipynb", "notjson.ipynb", "dup.ipynb", "empty"):
         assert float(rows[name]["score"]) == 0, name

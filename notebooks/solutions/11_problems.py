@@ -158,27 +158,65 @@ assert abs(ultimate_bound_radius(0.2, 4.0, 4.0) - 0.05) < 1e-12
 # ## Problem 3: unmatched uncertainty (Section 6)
 #
 # For $\dot x_1 = x_2 + \theta x_1^2$, $\dot x_2 = u$: name the course's method that
-# exploits this structure (`structural_method`, a string), give its first virtual
-# control $\alpha(x_1, r, \dot r, \hat\theta, c_1)$ for $x_2$ (`virtual_control`), and
-# measure with the library when the naive one-step cancellation at the input lets $x_1$
-# escape from $x_1(0)$ (`naive_escape_time`, seconds; use
-# `adaptive_audit.backstepping.simulate_strict_feedback("naive", theta=..., x0=(x1_0, 0.0))`).
+# exploits this structure (`structural_method`, one of the listed options), give its
+# first virtual control $\alpha(x_1, r, \dot r, \hat\theta, c_1)$ for $x_2$
+# (`virtual_control`), write the full adaptive law (`backstepping_law`), and simulate,
+# with your own code, when the naive one-step cancellation lets $x_1$ escape
+# (`naive_escape_time`). `describe(3)` gives the signatures and the naive design's
+# numbers. The two functions are yours to write with numpy and scipy: a result that
+# calls `adaptive_audit` earns nothing, and the grader calls them on states and
+# parameters you have not seen.
 
 # %%
 print(describe(3))
 p3 = parameters(3, EXERCISE_PARAMETERS)
-x1, theta_hat, c1 = sp.symbols("x1 theta_hat c1", real=True)
+x1, r, r_dot, theta_hat, c1 = sp.symbols("x1 r r_dot theta_hat c1", real=True)
 
 # %%
-from adaptive_audit.backstepping import simulate_strict_feedback
+import math
 
-with answer("structural_method", "virtual_control", "naive_escape_time"):
+from scipy.integrate import solve_ivp
+
+with answer("structural_method", "virtual_control"):
     ### BEGIN SOLUTION
     structural_method = "adaptive backstepping"
     virtual_control = r_dot - c1 * (x1 - r) - theta_hat * x1**2
-    naive = simulate_strict_feedback("naive", theta=p3["theta"], x0=(p3["x1_0"], 0.0))
-    naive_escape_time = naive.divergence_time
     ### END SOLUTION
+
+
+def backstepping_law(x1, x2, theta_hat, r, r_dot, r_ddot, c1, c2, gamma):
+    """(u, theta_hat') of adaptive backstepping: V' = -c1 z1^2 - c2 z2^2."""
+    ### BEGIN SOLUTION
+    z1 = x1 - r
+    alpha = -c1 * z1 - theta_hat * x1**2 + r_dot
+    z2 = x2 - alpha
+    d_alpha_dx1 = -c1 - 2 * theta_hat * x1
+    theta_hat_dot = gamma * (z1 * x1**2 - z2 * d_alpha_dx1 * x1**2)  # the tuning function
+    u = (-z1 - c2 * z2 + d_alpha_dx1 * (x2 + theta_hat * x1**2)
+         - x1**2 * theta_hat_dot + c1 * r_dot + r_ddot)
+    return u, theta_hat_dot
+    ### END SOLUTION
+
+
+def naive_escape_time(theta, x1_0):
+    """When |x1| first reaches 50 under the naive cancellation (math.inf if never)."""
+    ### BEGIN SOLUTION
+    def rate(t, s):
+        x1, x2, estimate = s
+        r, r_dot, r_ddot = (0.5 * np.sin(0.5 * t), 0.25 * np.cos(0.5 * t),
+                            -0.125 * np.sin(0.5 * t))
+        z1 = x1 - r
+        u = -estimate * x1**2 - 2 * z1 - 2 * (x2 - r_dot) + r_ddot
+        return [x2 + theta * x1**2, u, 2 * x1**2 * z1]
+
+    def leaves(t, s):
+        return abs(s[0]) - 50.0
+    leaves.terminal = True
+    run = solve_ivp(rate, (0.0, 20.0), [x1_0, 0.0, 0.0], method="DOP853", rtol=1e-10,
+                    atol=1e-12, events=leaves)
+    return float(run.t_events[0][0]) if run.t_events[0].size else math.inf
+    ### END SOLUTION
+
 
 # %%
 check(3, globals())
@@ -188,20 +226,61 @@ check(3, globals())
 # $\theta x_1^2$ in one step. The chain is strict feedback, so $x_2$ is a virtual input
 # for the first equation. With $z_1 = x_1 - r$ and $z_2 = x_2 - \alpha$, the virtual
 # control $\alpha = \dot r - c_1 z_1 - \hat\theta x_1^2$ gives
-# $\dot z_1 = -c_1 z_1 + \tilde\theta x_1^2 + z_2$. Adaptive backstepping (Chapter 17)
-# then designs $u$ for $z_2$. The library's backstepping run tracks with
-# $\dot V = -c_1 z_1^2 - c_2 z_2^2$, while the naive cancellation escapes:
+# $\dot z_1 = -c_1 z_1 + \tilde\theta x_1^2 + z_2$. Differentiating $\alpha$ along the
+# plant brings $\theta$ into $\dot z_2$ through $\partial\alpha/\partial x_1$; the tuning
+# function $\tau = z_1 x_1^2 - z_2 (\partial\alpha/\partial x_1) x_1^2$ collects every
+# $\tilde\theta$ term of $\dot V$, so $\dot{\hat\theta} = \gamma\tau$ removes them all
+# (Krstić, Kanellakopoulos and Kokotović, *Nonlinear and Adaptive Control Design*,
+# 1995, Chapter 4). The check below redoes this symbolically, and the closed loops
+# under both designs run on the student's own functions:
 
 # %% tags=["solution"]
 z2, theta = sp.symbols("z2 theta", real=True)
 z1_dot = (virtual_control + z2) + theta * x1**2 - r_dot  # x1' - r' with x2 = alpha + z2
 assert sp.simplify(z1_dot - (-c1 * (x1 - r) + (theta - theta_hat) * x1**2 + z2)) == 0
-stepped = simulate_strict_feedback("backstepping", theta=p3["theta"], x0=(p3["x1_0"], 0.0))
-print(f"naive: escapes at t = {naive_escape_time:.3f} s; backstepping: diverged "
-      f"{stepped.diverged}, max |z1| over the last 5 s = "
-      f"{np.max(np.abs(stepped.z1[stepped.time > 15])):.3f}")
-assert naive.diverged and not stepped.diverged
-assert np.all(np.diff(stepped.lyapunov) <= 1e-9)
+x2_s, rdd, c2_s, g_s = sp.symbols("x2 r_ddot c2 gamma", real=True)
+u_s, rate_s = backstepping_law(x1, x2_s, theta_hat, r, r_dot, rdd, c1, c2_s, g_s)
+z1_s, z2_s = x1 - r, x2_s - virtual_control
+alpha_dot = (sp.diff(virtual_control, x1) * (x2_s + theta * x1**2)
+             + sp.diff(virtual_control, theta_hat) * rate_s
+             + sp.diff(virtual_control, r) * r_dot + sp.diff(virtual_control, r_dot) * rdd)
+v_dot = (z1_s * (x2_s + theta * x1**2 - r_dot) + z2_s * (u_s - alpha_dot)
+         - (theta - theta_hat) * rate_s / g_s)
+assert sp.expand(v_dot + c1 * z1_s**2 + c2_s * z2_s**2) == 0
+print("V' = -c1 z1^2 - c2 z2^2 holds identically, for every theta")
+
+
+def closed_loop(theta, x1_0, final_time=20.0):
+    """Problem 3's plant under backstepping_law (c1 = c2 = gamma = 2)."""
+    def rate(t, s):
+        x1_, x2_, estimate = s
+        r_, rd_, rdd_ = (0.5 * np.sin(0.5 * t), 0.25 * np.cos(0.5 * t),
+                         -0.125 * np.sin(0.5 * t))
+        u_, estimate_rate = backstepping_law(x1_, x2_, estimate, r_, rd_, rdd_, 2.0, 2.0, 2.0)
+        return [x2_ + theta * x1_**2, u_, estimate_rate]
+    grid = np.linspace(0.0, final_time, 2001)
+    return solve_ivp(rate, (0.0, final_time), [x1_0, 0.0, 0.0], rtol=1e-10, atol=1e-12,
+                     t_eval=grid)
+
+
+stepped = closed_loop(p3["theta"], p3["x1_0"])
+tail = stepped.t > 15
+z1_tail = np.max(np.abs(stepped.y[0][tail] - 0.5 * np.sin(0.5 * stepped.t[tail])))
+escape = naive_escape_time(p3["theta"], p3["x1_0"])
+print(f"naive: escapes at t = {escape:.3f} s; backstepping: runs the whole 20 s, max |z1| "
+      f"over the last 5 s = {z1_tail:.4f}")
+from adaptive_audit.backstepping import simulate_strict_feedback
+
+# the library's runs agree with these functions: the same escape, the same x1(t)
+library_naive = simulate_strict_feedback("naive", theta=p3["theta"], x0=(p3["x1_0"], 0.0))
+library_stepped = simulate_strict_feedback("backstepping", theta=p3["theta"],
+                                           x0=(p3["x1_0"], 0.0))
+gap = np.max(np.abs(np.interp(stepped.t, library_stepped.time, library_stepped.x1)
+                    - stepped.y[0]))
+print(f"the library: escape at {library_naive.divergence_time:.3f} s; largest gap in "
+      f"x1(t) under backstepping {gap:.1e}")
+assert math.isfinite(escape) and stepped.status == 0 and not library_stepped.diverged
+assert abs(library_naive.divergence_time - escape) < 0.02 and gap < 1e-5
 
 # %% [markdown]
 # ## Problem 4: nonlinear parameterization (Section 7)
@@ -253,8 +332,9 @@ assert abs(xi_value - mean_value_point("exp", p4["x"], p4["theta"], p4["theta_ha
 # The controller is derived for $\dot x = f(x) + u_c$; the actuator is
 # $\tau\dot z = -z + u_c$ and the plant $\dot x = f(x) + z$. Give the mismatch term
 # $\Delta_a$ of the nominal error equation in `z` and `u_c` (`mismatch`), and write
-# `mismatch_sup(tau)`: the library's hidden-actuator run with that $\tau$ and no
-# disturbance, and its $\sup|z - u_c|$ over the last 5 s.
+# `mismatch_sup(tau)`: your own simulation of the case study's hidden-actuator loop
+# (the numbers are in `describe(5)`) and its $\sup|z - u_c|$ over the last 5 s. A
+# result computed by calling `adaptive_audit` earns nothing.
 
 # %%
 print(describe(5))
@@ -262,8 +342,6 @@ p5 = parameters(5, EXERCISE_PARAMETERS)
 z, u_c = sp.symbols("z u_c", real=True)
 
 # %%
-from adaptive_audit import Configuration, residual_bound, simulate
-
 with answer("mismatch"):
     ### BEGIN SOLUTION
     mismatch = z - u_c
@@ -271,11 +349,24 @@ with answer("mismatch"):
 
 
 def mismatch_sup(tau):
-    """sup |z - u_c| over the last 5 s of the hidden plant with actuator lag tau, d = 0."""
+    """sup |z - u_c| over 15 <= t <= 20 of the hidden-actuator loop with lag tau, d = 0."""
     ### BEGIN SOLUTION
-    run = simulate(Configuration(actuator_time_constant=tau, disturbance_amplitude=0.0),
-                   "hidden")
-    return residual_bound(run, 5.0)
+    theta1, theta2, gain, g1, g2 = 0.8, -0.4, 3.0, 4.0, 1.5
+
+    def command(t, s):
+        x_, a_, b_, _ = s
+        return -a_ * x_ - b_ * x_**3 + 0.3 * np.cos(0.5 * t) - gain * (x_ - 0.6 * np.sin(0.5 * t))
+
+    def rate(t, s):
+        x_, a_, b_, z_ = s
+        e_ = x_ - 0.6 * np.sin(0.5 * t)
+        return [theta1 * x_ + theta2 * x_**3 + z_, g1 * x_ * e_, g2 * x_**3 * e_,
+                (command(t, s) - z_) / tau]
+
+    grid = np.linspace(15.0, 20.0, 5001)
+    run = solve_ivp(rate, (0.0, 20.0), [0.25, 0.0, 0.0, 0.0], rtol=1e-10, atol=1e-12,
+                    t_eval=grid)
+    return float(np.max(np.abs(run.y[3] - command(grid, run.y))))
     ### END SOLUTION
 
 
@@ -293,6 +384,10 @@ check(5, globals())
 # %% tags=["solution"]
 import matplotlib.pyplot as plt
 
+from adaptive_audit import Configuration, residual_bound, simulate
+
+assert abs(mismatch_sup(p5["tau"]) - residual_bound(simulate(Configuration(
+    actuator_time_constant=p5["tau"], disturbance_amplitude=0.0), "hidden"), 5.0)) < 1e-8
 taus = np.array([0.01, 0.02, 0.05, 0.1, 0.2, 0.3])
 sups, ratios = [], []
 for tau in taus:
@@ -320,8 +415,9 @@ plt.show()
 # error on that set sufficient for stability (`sufficient`, a bool)? With the
 # reference amplitude of the problem, when does the loop escape (`escape_time`, s, from
 # `simulate_rbf_control(f, GaussianNetwork.on_domain((-2, 2), 15),
-# reference_amplitude=...)`)? Choose a reference-governor radius that keeps the state
-# in $|x| \le 2$ (`governor_radius`).
+# reference_amplitude=...)`)? Then write a reference governor (`governor(r, r_dot)`,
+# your own code) that keeps the state in $|x| \le 2$ for references of any amplitude:
+# the grader runs the loop with it on references you have not seen.
 
 # %%
 print(describe(6))
@@ -332,14 +428,22 @@ from adaptive_audit.approximation import GaussianNetwork, simulate_rbf_control
 from adaptive_audit.exercises.catalog import rbf_unknown_function
 
 network = GaussianNetwork.on_domain((-2.0, 2.0), 15)
-with answer("sufficient", "escape_time", "governor_radius"):
+with answer("sufficient", "escape_time"):
     ### BEGIN SOLUTION
     sufficient = False
     leaving = simulate_rbf_control(rbf_unknown_function, network,
                                    reference_amplitude=p6["reference_amplitude"])
     escape_time = leaving.divergence_time
-    governor_radius = 1.8
     ### END SOLUTION
+
+
+def governor(r, r_dot):
+    """The governed reference and its rate: R tanh(r/R), with a margin below 2."""
+    ### BEGIN SOLUTION
+    radius = 1.8
+    return radius * math.tanh(r / radius), r_dot / math.cosh(r / radius) ** 2
+    ### END SOLUTION
+
 
 # %%
 check(6, globals())
@@ -349,17 +453,35 @@ check(6, globals())
 # Lyapunov inequality uses that bound, so it holds only while the state stays there,
 # and nothing in the adaptive law keeps it there. A reference of amplitude 3 drives the
 # state out, the network's features vanish, the cubic term wins and the loop escapes.
-# A reference governor that squashes the reference to $R\tanh(r/R)$ with $R = 1.8$
-# (here never beyond $1.8\tanh(3/1.8)$, printed below) keeps the state inside in this
-# run; a guarantee needs an invariance argument (notebook 07).
+# A governor that squashes the reference to $R\tanh(r/R)$ keeps the governed reference
+# below $R$; the state follows it with a tracking error, largest while the network is
+# still learning, so $R$ needs a margin below 2. The runs below (amplitudes up to 6,
+# frequencies up to 1 rad/s) show the margin at $R = 1.8$, and that $R = 2$ leaves too
+# little. This is evidence on these references, not a guarantee: an invariance
+# argument would bound the tracking error first (notebook 07).
 
 # %% tags=["solution"]
-governed = simulate_rbf_control(rbf_unknown_function, network,
-                                reference_amplitude=p6["reference_amplitude"],
-                                governor_radius=governor_radius)
-print(f"ungoverned: escapes at t = {escape_time:.3f} s; governed: diverged {governed.diverged}, "
-      f"max |x| = {np.max(np.abs(governed.x)):.3f}; largest governed reference "
-      f"{governor_radius * np.tanh(p6['reference_amplitude'] / governor_radius):.3f}")
+def governed_run(gov, amplitude, frequency):
+    def reference(t):
+        raw, raw_rate = amplitude * np.sin(frequency * t), amplitude * frequency * np.cos(
+            frequency * t)
+        return np.vectorize(gov)(raw, raw_rate)
+    return simulate_rbf_control(rbf_unknown_function, network, reference=reference)
+
+
+def tanh_governor(radius):
+    return lambda r_, rd_: (radius * math.tanh(r_ / radius), rd_ / math.cosh(r_ / radius) ** 2)
+
+
+rows = []
+for amplitude, frequency in ((p6["reference_amplitude"], 0.5), (5.0, 0.3), (6.0, 1.0)):
+    peaks = [np.nanmax(np.abs(governed_run(g, amplitude, frequency).x))
+             for g in (governor, tanh_governor(2.0))]
+    rows.append((amplitude, frequency, *peaks))
+    print(f"A = {amplitude:g}, w = {frequency:g} rad/s: max |x| = {peaks[0]:.3f} with "
+          f"R = 1.8, {peaks[1]:.3f} with R = 2")
+assert all(row[2] <= 2.0 for row in rows) and any(row[3] > 2.0 for row in rows)
+print(f"ungoverned: escapes at t = {escape_time:.3f} s")
 from adaptive_audit.approximation import best_weights
 
 weights, fit_error = best_weights(network, rbf_unknown_function)
@@ -367,7 +489,7 @@ outside = np.linspace(2.5, 3.0, 51)
 outside_error = np.max(np.abs(network.features(outside) @ weights - rbf_unknown_function(outside)))
 print(f"best fit on |x| <= 2: max error {fit_error:.2e}; on 2.5 <= x <= 3: {outside_error:.2f}")
 assert fit_error < 0.1 and outside_error > 50 * fit_error
-assert leaving.diverged and not governed.diverged and governed.inside.all()
+assert leaving.diverged
 
 # %% tags=["hidden-check"]
 from adaptive_audit.exercises import grade

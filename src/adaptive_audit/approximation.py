@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -105,18 +106,27 @@ def simulate_rbf_control(function: Callable[[np.ndarray], np.ndarray],
                          reference_frequency: float = 0.5, feedback_gain: float = 3.0,
                          gamma: float = 20.0, governor_radius: float | None = None,
                          x0: float = 0.0, final_time: float = 40.0, dt: float = 0.01,
-                         state_limit: float = 20.0) -> ApproximationRun:
+                         state_limit: float = 20.0,
+                         reference: Callable[[Any], tuple[Any, Any]] | None = None
+                         ) -> ApproximationRun:
     """Simulate ``x' = f(x) + u`` under the RBF adaptive controller from ``W_hat = 0``.
 
-    ``governor_radius`` ``R`` switches the reference governor on.
+    ``governor_radius`` ``R`` switches the reference governor on.  ``reference``,
+    ``t -> (r, r_dot)`` (scalar or array ``t``), replaces the sinusoid and the
+    governor: the grader runs a student's governor this way (Problem 6).
     """
     require_positive(feedback_gain=feedback_gain, gamma=gamma, final_time=final_time, dt=dt,
                      state_limit=state_limit)
     if governor_radius is not None and not governor_radius > 0:
         raise ValueError(f"`governor_radius` must be positive; got {governor_radius!r}.")
+    if reference is not None and governor_radius is not None:
+        raise ValueError("give `reference` or `governor_radius`, not both.")
     a, w = reference_amplitude, reference_frequency
+    given = reference
 
     def reference(t: np.ndarray | float) -> tuple:
+        if given is not None:
+            return given(t)
         r, r_rate = a * np.sin(w * t), a * w * np.cos(w * t)
         if governor_radius is None:
             return r, r_rate

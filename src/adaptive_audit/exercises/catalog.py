@@ -103,8 +103,12 @@ def public_problems() -> tuple[Problem, ...]:
             Answer("virtual_control", "expression",
                    "alpha(x1, r, r_dot, theta_hat, c1): the virtual control for x2",
                    ("x1", "r", "r_dot", "theta_hat", "c1")),
-            Answer("naive_escape_time", "number",
-                   "when one-step cancellation at the input lets x1 escape [s]"),
+            Answer("backstepping_law", "function",
+                   "backstepping_law(x1, x2, theta_hat, r, r_dot, r_ddot, c1, c2, gamma) -> "
+                   "(u, theta_hat_dot), your own code", implement=True),
+            Answer("naive_escape_time", "function",
+                   "naive_escape_time(theta, x1_0) -> when |x1| first reaches 50 under the "
+                   "naive design [s], from your own simulation", implement=True),
         ), (
             Check("method", "structural_method", 1, "the strict-feedback structure's method",
                   hint="Sections 6 and 18: x2 acts as a virtual input of the first equation"),
@@ -112,16 +116,30 @@ def public_problems() -> tuple[Problem, ...]:
                   "z1' = -c1 z1 + theta_tilde x1^2 + z2 with your alpha",
                   hint="Section 6: write z1' with x2 = alpha + z2 and ask that no "
                        "theta_hat term and a -c1 z1 term remain"),
-            Check("escape_range", "naive_escape_time", 0, "a time within the 20 s run"),
+            Check("law", "backstepping_law", 2,
+                  "V' = -c1 z1^2 - c2 z2^2 at four states, whatever theta is",
+                  hint="Section 6: differentiate alpha along x1' = x2 + theta x1^2 and the "
+                       "estimate; choose theta_hat' to remove every theta_tilde term of V' "
+                       "and u to leave -c2 z2 and cancel the z1 z2 term"),
+            Check("escape", "naive_escape_time", 1,
+                  "naive_escape_time at the problem's theta and x1(0)", rel=0.0, abs=0.02,
+                  hint="Sections 6 and 18: integrate the three states (x1, x2, theta_hat) "
+                       "accurately (rtol 1e-8 or a step of 1e-3 s) and stop at |x1| = 50"),
         ), statement=(
-            "For x1' = x2 + theta x1^2, x2' = u with theta = {theta} unknown to the "
-            "controller and x1(0) = {x1_0}, x2(0) = 0: (a) pick the course's method that "
-            "exploits this structure, one of: " + ", ".join(P3_OPTIONS) + "; (b) give its "
-            "first virtual control alpha(x1, r, r_dot, theta_hat, c1) for x2, with "
-            "z1 = x1 - r; (c) find when the naive one-step cancellation at the input "
-            "lets x1 escape (|x1| > 1e3) within a 20 s run, in seconds, with "
-            "adaptive_audit.backstepping.simulate_strict_feedback('naive', theta=..., "
-            "x0=(x1_0, 0.0)).")),
+            "For x1' = x2 + theta x1^2, x2' = u with theta unknown to the controller: "
+            "(a) pick the course's method that exploits this structure, one of: "
+            + ", ".join(P3_OPTIONS) + "; (b) give its first virtual control alpha(x1, r, "
+            "r_dot, theta_hat, c1) for x2, with z1 = x1 - r; (c) write backstepping_law(x1, "
+            "x2, theta_hat, r, r_dot, r_ddot, c1, c2, gamma) returning the pair (u, "
+            "theta_hat_dot) that makes V = z1^2/2 + z2^2/2 + (theta - theta_hat)^2/"
+            "(2 gamma), z2 = x2 - alpha with your alpha, decrease as V' = -c1 z1^2 - "
+            "c2 z2^2 for every theta; (d) write naive_escape_time(theta, x1_0): simulate "
+            "the naive one-step cancellation u = -theta_hat x1^2 - k1 z1 - k2 (x2 - r_dot) "
+            "+ r_ddot, theta_hat' = gamma x1^2 z1 (k1 = k2 = 2, gamma = 2) from x1(0) = "
+            "x1_0, x2(0) = 0, theta_hat(0) = 0, with r = 0.5 sin(0.5 t), and return the "
+            "first time |x1| reaches 50 within 20 s (math.inf if never). Your numbers: "
+            "theta = {theta}, x1(0) = {x1_0}. Write (c) and (d) yourself with numpy and "
+            "scipy: a result computed by calling adaptive_audit earns nothing.")),
         Problem(4, "Nonlinear parameterization", "Section 7",
                 {"theta": 2.0, "theta_hat": 1.0, "x": 0.5},
                 {"theta": (1.5, 3.0), "theta_hat": (0.2, 1.2), "x": (0.2, 1.0)}, (
@@ -143,41 +161,62 @@ def public_problems() -> tuple[Problem, ...]:
         Problem(5, "Hidden actuator", "Section 11", {"tau": 0.12}, {"tau": (0.03, 0.3)}, (
             Answer("mismatch", "expression", "Delta_a in terms of z and u_c", ("z", "u_c")),
             Answer("mismatch_sup", "function",
-                   "mismatch_sup(tau) -> sup |z - u_c| over the last 5 s, no disturbance"),
+                   "mismatch_sup(tau) -> sup |z - u_c| over the last 5 s, from your own "
+                   "simulation", implement=True),
         ), (
             Check("mismatch", "mismatch", 1, "x' = f(x) + u_c + Delta_a with your Delta_a",
                   hint="Section 11: add and subtract the commanded input in x' = f(x) + z"),
             Check("sup_public", "mismatch_sup", 2, "mismatch_sup at the problem's tau",
-                  rel=1e-4, abs=1e-7, hint="Section 11: the last 5 s of the 20 s hidden-"
-                  "actuator run, disturbance off"),
+                  rel=1e-4, abs=1e-7, hint="Section 11: the four states x, theta1_hat, "
+                  "theta2_hat, z; u_c from the certainty-equivalence law; the samples with "
+                  "15 <= t <= 20 only"),
         ), statement=(
             "The controller is derived for x' = f(x) + u_c; the plant is x' = f(x) + z "
             "with the actuator tau z' = -z + u_c. Give the mismatch Delta_a of the nominal "
-            "error equation as a sympy expression in z and u_c, and write "
-            "mismatch_sup(tau): for the library's hidden-actuator run (the lesson's "
-            "defaults, disturbance 0) with actuator time constant tau [s], sup |z - u_c| "
-            "over the last 5 s. Your tau is {tau} s.")),
+            "error equation as a sympy expression in z and u_c. Then write "
+            "mismatch_sup(tau), with your own simulation (numpy and scipy: a result "
+            "computed by calling adaptive_audit earns nothing), of the case study's "
+            "hidden-actuator loop without disturbance: x' = theta1 x + theta2 x^3 + z, "
+            "tau z' = -z + u_c, u_c = -theta1_hat x - theta2_hat x^3 + r_dot - k e, "
+            "theta1_hat' = gamma1 x e, theta2_hat' = gamma2 x^3 e, e = x - r, "
+            "r = 0.6 sin(0.5 t), theta1 = 0.8, theta2 = -0.4, k = 3, gamma1 = 4, "
+            "gamma2 = 1.5, x(0) = 0.25, theta_hat(0) = z(0) = 0, over 20 s; return "
+            "sup |z - u_c| over 15 <= t <= 20, sampled every 0.001 s. Your tau is {tau} s.")),
         Problem(6, "Approximation domain", "Section 9", {"reference_amplitude": 3.0},
                 {"reference_amplitude": (2.6, 3.4)}, (
             Answer("sufficient", "boolean",
                    "is a small validation error on |x| <= 2 sufficient for stability?"),
             Answer("escape_time", "number", "when the RBF loop leaves |x| < 20 [s]"),
-            Answer("governor_radius", "number",
-                   "a reference-governor radius R that keeps x in |x| <= 2"),
+            Answer("governor", "function",
+                   "governor(r, r_dot) -> (r_g, r_g_dot): the governed reference and its "
+                   "time derivative, your own code", implement=True),
         ), (
             Check("sufficient", "sufficient", 1, "universal approximation alone",
                   hint="Section 9: on which set is the approximation error certified?"),
             Check("escape", "escape_time", 1, "the escape time of the ungoverned loop",
                   rel=0.0, abs=0.02, hint="Section 9: the first time |x| reaches 20"),
+            Check("governor_public", "governor", 1,
+                  "your governor on the problem's reference: |x| <= 2, small references "
+                  "pass, r_g_dot is the derivative of r_g",
+                  hint="Section 9: the state follows the governed reference with a "
+                       "tracking error, so the governed reference must stay inside |x| <= 2 "
+                       "with a margin; a smooth saturation R tanh(r/R) has the derivative "
+                       "r_dot / cosh^2(r/R)"),
         ), statement=(
             "A Gaussian network of 15 centres on |x| <= 2 "
             "(GaussianNetwork.on_domain((-2, 2), 15)) learns f(x) = sin 2x + x^3/4 "
             "(adaptive_audit.exercises.catalog.rbf_unknown_function) in the adaptive loop "
-            "of notebook 07 (simulate_rbf_control). (a) Is a small validation error on "
+            "of notebook 07 (simulate_rbf_control: k = 3, gamma = 20, W_hat(0) = 0, "
+            "x(0) = 0, r = A sin(0.5 t), 40 s). (a) Is a small validation error on "
             "|x| <= 2 sufficient for stability (a bool)? (b) With the reference amplitude "
-            "{reference_amplitude}, when does the state first reach |x| = 20 (the run's "
-            "escape threshold), in seconds? (c) Give a reference-governor radius R "
-            "(simulate_rbf_control(..., governor_radius=R)) that keeps x in |x| <= 2.")),
+            "A = {reference_amplitude}, when does the state first reach |x| = 20 (the run's "
+            "escape threshold), in seconds? (c) Write a reference governor governor(r, "
+            "r_dot) -> (r_g, r_g_dot), with your own code (calls into adaptive_audit earn "
+            "nothing): the loop follows r_g instead of r, and must keep |x| <= 2 for "
+            "references of any amplitude and frequencies up to about 1 rad/s, pass small "
+            "references through (|r_g - r| <= 0.05 where |r| <= 0.5), and return in r_g_dot "
+            "the time derivative of r_g. The grader runs the loop with your governor on "
+            "references you have not seen.")),
         Problem(7, "Persistent excitation", "Section 4", {"amplitude": 0.6},
                 {"amplitude": (0.3, 1.5)}, (
             Answer("excitation", "array",

@@ -12,7 +12,80 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
-__all__ = ["extract_from_request"]
+__all__ = ["extract_from_request", "LIBRARY", "STUDENT_HELPERS", "HOOK_REMOVED"]
+
+#: What a result's ``"library"`` list holds when the call removed the watch itself.
+HOOK_REMOVED = "(the profile hook was removed)"
+
+#: The package whose calls an answer the student must implement may not make.
+LIBRARY = "adaptive_audit"
+
+#: Modules of the package a student's implementation may call: the notebook helpers
+#: and the problems' declared data (``rbf_unknown_function``), which compute no answer.
+STUDENT_HELPERS = ("adaptive_audit", "adaptive_audit.exercises",
+                   "adaptive_audit.exercises.catalog", "adaptive_audit.exercises.spec",
+                   "adaptive_audit.exercises.extraction")
+
+
+def _watched(function: Any, arguments: Any) -> tuple[Any, list[str]]:
+    """Call ``function(*arguments)`` and name the library functions it entered.
+
+    A profile hook (``sys.setprofile``, and ``threading.setprofile`` for threads the
+    call starts) records each Python function of :data:`LIBRARY` outside
+    :data:`STUDENT_HELPERS` that code outside the library calls during the call (the
+    entry points, e.g. ``adaptive_audit.simulate.simulate``).  A call that removes or
+    replaces the hook, or a ``sys.setprofile`` replaced beforehand, is reported as
+    :data:`HOOK_REMOVED`: a canary call before and after must reach the hook.  It
+    cannot be told apart from a call that hides a library call.
+    """
+    import sys
+    import threading
+
+    entered: dict[str, None] = {}  # in the order of the first call
+
+    def library(frame: Any) -> str | None:
+        module = frame.f_globals.get("__name__", "") if frame is not None else ""
+        if isinstance(module, str) and (module == LIBRARY or module.startswith(
+                LIBRARY + ".")) and module not in STUDENT_HELPERS:
+            return module
+        return None
+
+    def watch(frame: Any, event: str, _: Any) -> None:
+        # record where the student's code enters the library, not the library's own calls
+        if event == "call":
+            module = library(frame)
+            if module is not None and library(frame.f_back) is None:
+                code = frame.f_code
+                name = getattr(code, "co_qualname", code.co_name).replace(
+                    "__create_fn__.<locals>.", "")
+                entered.setdefault(f"{module}.{name}", None)
+
+    seen: list[bool] = []
+
+    def canary() -> None:  # a call the hook must see, or it is not the real one
+        return None
+
+    def watching(frame: Any, event: str, argument: Any) -> None:
+        if frame.f_code is canary.__code__:
+            seen.append(True)
+        watch(frame, event, argument)
+
+    previous = sys.getprofile()
+    sys.setprofile(watching)
+    threading.setprofile(watching)
+    canary()
+    try:
+        result = function(*arguments)
+    finally:
+        seen_before = bool(seen)
+        seen.clear()
+        canary()
+        intact = seen_before and bool(seen) and sys.getprofile() is watching
+        sys.setprofile(previous)
+        threading.setprofile(None)  # type: ignore[arg-type]
+    if not intact:
+        entered.setdefault(HOOK_REMOVED, None)
+    return result, list(entered)
 
 
 def _plain(value: Any) -> Any:
@@ -70,7 +143,10 @@ def extract_from_request(namespace: Mapping[str, Any], request: Mapping[str, Any
     """Read the answers ``request`` names from ``namespace`` as plain data.
 
     Functions are called on the request's inputs; a ``NotImplementedError`` marks the
-    answer as not attempted, any other exception is recorded with its message.
+    answer as not attempted, any other exception is recorded with its message.  For
+    an answer the request marks ``implement``, each result also names the library
+    functions the call entered (``"library"``), so the judge can refuse a graded
+    quantity that the library computed.
     Self-contained (numpy and sympy aside), so the grader can run a fresh copy of
     this module's source in a student's kernel, out of reach of any monkeypatching.
     """
@@ -96,11 +172,17 @@ def extract_from_request(namespace: Mapping[str, Any], request: Mapping[str, Any
                                "value": type(value).__name__}
             continue
         outputs: dict[str, Any] = {}
+        implement = bool(entry.get("implement"))
         for check_id, inputs in request["calls"].get(name, {}).items():
             results: Any = []
             for arguments in inputs:
                 try:
-                    results.append({"status": "ok", **_plain(value(*arguments))})
+                    if implement:
+                        returned, entered = _watched(value, arguments)
+                        results.append({"status": "ok", **_plain(returned),
+                                        **({"library": entered[:5]} if entered else {})})
+                    else:
+                        results.append({"status": "ok", **_plain(value(*arguments))})
                 except RecursionError:
                     results.append({"status": "error", "value": "RecursionError"})
                 except NotImplementedError:

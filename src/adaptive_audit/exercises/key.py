@@ -120,13 +120,81 @@ def _p1_law_diagnosis(index: int) -> Callable[[dict[str, Any], Params], str | No
     return diagnose
 
 
-def _within_run(datas: dict[str, Any], values: Params) -> tuple[bool, str]:
-    value = datas["naive_escape_time"].get("value")
-    if datas["naive_escape_time"].get("type") != "number" or isinstance(value, str):
-        return False, "expected a finite number of seconds"
-    if 0.0 < value <= 20.0:
-        return True, "`naive_escape_time` lies within the 20 s run"
-    return False, f"{value:.4g} s is not a time within the 20 s run"
+#: Problem 3's public states: (x1, x2, theta_hat, r, r_dot, r_ddot, c1, c2, gamma).
+P3_PUBLIC_STATES = ((0.7, -0.3, 0.4, 0.2, 0.1, -0.05, 2.0, 2.0, 2.0),
+                    (1.2, 0.5, -0.3, -0.1, 0.25, 0.1, 1.5, 3.0, 1.0),
+                    (-0.8, 1.1, 1.3, 0.4, -0.2, 0.0, 2.5, 1.0, 4.0),
+                    (0.3, 0.0, 0.0, 0.3, 0.0, 0.0, 1.0, 1.0, 0.5))
+
+
+def backstepping_rate_gap(state: tuple[float, ...], u: float, theta_hat_dot: float,
+                          theta: float) -> tuple[float, float]:
+    """``V' + c1 z1^2 + c2 z2^2`` of Problem 3 at ``state`` for a true ``theta``, and
+    the size of the terms it sums (for a relative tolerance).
+
+    ``V = z1^2/2 + z2^2/2 + (theta - theta_hat)^2/(2 gamma)``, ``z1 = x1 - r``,
+    ``z2 = x2 - alpha``, ``alpha = -c1 z1 - theta_hat x1^2 + r'`` (Section 6), along
+    ``x1' = x2 + theta x1^2``, ``x2' = u``.
+    """
+    x1, x2, theta_hat, r, r_dot, r_ddot, c1, c2, gamma = state
+    z1 = x1 - r
+    z2 = x2 - (-c1 * z1 - theta_hat * x1**2 + r_dot)
+    alpha_dot = ((-c1 - 2 * theta_hat * x1) * (x2 + theta * x1**2) - x1**2 * theta_hat_dot
+                 + c1 * r_dot + r_ddot)
+    terms = (z1 * (x2 + theta * x1**2 - r_dot), z2 * u, -z2 * alpha_dot,
+             -(theta - theta_hat) * theta_hat_dot / gamma, c1 * z1**2, c2 * z2**2)
+    return sum(terms), sum(abs(t) for t in terms)
+
+
+def _pairs(outputs: Any, name: str, states: tuple[tuple[float, ...], ...]
+           ) -> tuple[list[tuple[float, float]] | None, str]:
+    """The student's (u, theta_hat_dot) at each state, or why they cannot be read."""
+    if not isinstance(outputs, list) or len(outputs) != len(states):
+        return None, f"`{name}` was not evaluated on every state"
+    pairs = []
+    for state, out in zip(states, outputs):
+        call = f"{name}{tuple(state)}"
+        if out.get("status") != "ok":
+            return None, f"{call} raised {out.get('value')}"
+        values = out.get("value")
+        if out.get("type") != "array" or out.get("shape") != [2] or \
+                any(isinstance(v, str) for v in values):
+            return None, f"{call} did not return two finite numbers (u, theta_hat_dot)"
+        pairs.append((float(values[0]), float(values[1])))
+    return pairs, ""
+
+
+def backstepping_law_accept(check_id: str, states: tuple[tuple[float, ...], ...],
+                            thetas: tuple[float, float]
+                            ) -> Callable[[dict[str, Any], Params], tuple[bool, str]]:
+    """A property check of Problem 3's law: ``V' = -c1 z1^2 - c2 z2^2`` at ``states``
+    for both true ``thetas``; a failure names the kind of term that remains."""
+    def accept(datas: dict[str, Any], values: Params) -> tuple[bool, str]:
+        data = datas["backstepping_law"]
+        if data.get("type") != "function":
+            return False, "`backstepping_law` is not a function"
+        outputs = data["value"].get(check_id)
+        if outputs == "not attempted":
+            return None, "`backstepping_law` is not attempted"  # type: ignore[return-value]
+        pairs, why = _pairs(outputs, "backstepping_law", states)
+        if pairs is None:
+            return False, why
+        wrong = []
+        for state, (u, rate) in zip(states, pairs):
+            gaps = [backstepping_rate_gap(state, u, rate, theta) for theta in thetas]
+            if all(abs(g) <= 1e-8 * (1 + size) for g, size in gaps):
+                continue
+            depends = abs(gaps[0][0] - gaps[1][0]) > 1e-8 * (1 + gaps[0][1] + gaps[1][1])
+            wrong.append((state, "a theta_tilde term remains (look at theta_hat_dot and the "
+                                 "theta_hat_dot part of alpha')" if depends else
+                          "a term without theta remains (look at u: the z1 z2 cross term, "
+                          "-c2 z2, the r_dot and r_ddot parts of alpha')"))
+        if not wrong:
+            return True, f"V' = -c1 z1^2 - c2 z2^2 at all {len(states)} states"
+        state, what = wrong[0]
+        return False, (f"V' + c1 z1^2 + c2 z2^2 is not zero at {len(wrong)} of {len(states)} "
+                       f"states, e.g. backstepping_law{tuple(state)}: {what}")
+    return accept
 
 
 # -- Problem 4: nonlinear parameterization (Section 7) ---------------------------------------
@@ -197,6 +265,74 @@ def _p6_escape(values: Params) -> float:
     return math.inf if run.divergence_time is None else float(run.divergence_time)
 
 
+#: Problem 6's governor: the sampling step of the references [s], the small references
+#: it must pass through, and how far from them.
+GOVERNOR_STEP, GOVERNOR_SMALL, GOVERNOR_PASS = 0.02, 0.5, 0.05
+
+
+def governor_inputs(references: tuple[tuple[float, float], ...]) -> list[tuple[float, float]]:
+    """``(r, r_dot)`` along each reference ``A sin(w t)`` over the run's 40 s."""
+    t = np.arange(0.0, 40.0 + GOVERNOR_STEP / 2, GOVERNOR_STEP)
+    return [(float(a * np.sin(w * s)), float(a * w * np.cos(w * s)))
+            for a, w in references for s in t]
+
+
+def governor_accept(check_id: str, references: Callable[[Params], tuple[tuple[float, float],
+                                                                           ...]]
+                    ) -> Callable[[dict[str, Any], Params], tuple[bool, str]]:
+    """A property check of a student's governor on ``references(params)``.
+
+    For each reference: small references pass (``|r_g - r| <= 0.05`` where
+    ``|r| <= 0.5``); ``r_g_dot`` is the derivative of ``r_g`` (finite differences
+    agree on 98 % of the steps); and the RBF loop of notebook 07, driven by ``r_g``
+    (cubic Hermite interpolation of the samples and their rates), keeps ``|x| <= 2``.
+    """
+    def accept(datas: dict[str, Any], values: Params) -> tuple[bool, str]:
+        from scipy.interpolate import CubicHermiteSpline
+
+        from adaptive_audit.approximation import GaussianNetwork, simulate_rbf_control
+
+        data = datas["governor"]
+        if data.get("type") != "function":
+            return False, "`governor` is not a function"
+        outputs = data["value"].get(check_id)
+        if outputs == "not attempted":
+            return None, "`governor` is not attempted"  # type: ignore[return-value]
+        chosen = references(values)
+        inputs = governor_inputs(chosen)
+        pairs, why = _pairs(outputs, "governor", tuple(inputs))
+        if pairs is None:
+            return False, why.replace("(u, theta_hat_dot)", "(r_g, r_g_dot)")
+        samples = len(inputs) // len(chosen)
+        t = np.arange(samples) * GOVERNOR_STEP
+        for index, (a, w) in enumerate(chosen):
+            raw = np.array(inputs[index * samples:(index + 1) * samples])
+            got = np.array(pairs[index * samples:(index + 1) * samples])
+            where = f"on the reference {a:g} sin({w:g} t)"
+            small = np.abs(raw[:, 0]) <= GOVERNOR_SMALL
+            if np.any(np.abs(got[small, 0] - raw[small, 0]) > GOVERNOR_PASS):
+                return False, (f"{where}, your governor moves references with |r| <= "
+                               f"{GOVERNOR_SMALL:g} by more than {GOVERNOR_PASS:g}")
+            slope = np.diff(got[:, 0]) / GOVERNOR_STEP
+            mean_rate = (got[1:, 1] + got[:-1, 1]) / 2
+            agree = np.abs(slope - mean_rate) <= 0.05 * (1 + np.abs(mean_rate))
+            if agree.mean() < 0.98:
+                return False, (f"{where}, r_g_dot is not the time derivative of r_g on "
+                               f"{100 * (1 - agree.mean()):.0f} % of the steps")
+            spline = CubicHermiteSpline(t, got[:, 0], got[:, 1])
+            rate = spline.derivative()
+            run = simulate_rbf_control(
+                rbf_unknown_function, GaussianNetwork.on_domain((-2.0, 2.0), 15),
+                reference=lambda s, spline=spline, rate=rate: (spline(s), rate(s)))
+            peak = float(np.nanmax(np.abs(run.x)))
+            if run.diverged or peak > 2.0:
+                first = float(run.time[np.argmax(np.abs(run.x) > 2.0)])
+                return False, (f"{where}, x leaves |x| <= 2 at t = {first:.2f} s with your "
+                               "governor")
+        return True, f"x stays in |x| <= 2 on {len(chosen)} reference(s)"
+    return accept
+
+
 # -- Problem 7: persistent excitation ---------------------------------------------------------
 
 
@@ -238,14 +374,21 @@ PUBLIC_KEY: dict[int, dict[str, dict[str, Callable[..., Any]]]] = {
             "inputs": _p2_public_inputs}},
     3: {"method": {"expected": lambda v: "backstepping"},
         "alpha": {"expected": lambda v: _alpha()},
-        "escape_range": {"accept": _within_run}},
+        "law": {"inputs": lambda v: list(P3_PUBLIC_STATES),
+                "accept": backstepping_law_accept("law", P3_PUBLIC_STATES, (0.5, -0.7))},
+        "escape": {"inputs": lambda v: [(v["theta"], v["x1_0"])],
+                   "expected": lambda v: [p3_escape(v)]}},
     4: {"multiplier": {"expected": lambda v: _xi_multiplier()},
         "xi_between": {"accept": _p4_identity}},
     5: {"mismatch": {"expected": lambda v: _mismatch()},
         "sup_public": {"expected": lambda v: [mismatch_sup(v["tau"])],
                        "inputs": lambda v: [(v["tau"],)]}},
     6: {"sufficient": {"expected": lambda v: False},
-        "escape": {"expected": _p6_escape}},
+        "escape": {"expected": _p6_escape},
+        "governor_public": {
+            "inputs": lambda v: governor_inputs(((v["reference_amplitude"], 0.5),)),
+            "accept": governor_accept("governor_public",
+                                      lambda v: ((v["reference_amplitude"], 0.5),))}},
     7: {"matrix": {"expected": lambda v: excitation_matrix(v["amplitude"])},
         "constant": {"expected": lambda v: False}},
     8: {"b": {"expected": lambda v: v["a"] / v["xbar"] ** 2},
@@ -343,15 +486,25 @@ def _p2_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
     }
 
 
+def _student(name: str) -> Any:
+    """A worked answer as a student's cell defines it (see :mod:`.reference_code`)."""
+    from adaptive_audit.exercises.reference_code import student_namespace
+
+    return student_namespace()[name]
+
+
 def _p3_reference(values: Params) -> dict[str, Any]:
     x1, r, r_dot, theta_hat, c1 = _students_symbols("x1 r r_dot theta_hat c1")
     return {"structural_method": "adaptive backstepping",
             "virtual_control": r_dot - c1 * (x1 - r) - theta_hat * x1**2,
-            "naive_escape_time": p3_escape(values)}
+            "backstepping_law": _student("backstepping_law"),
+            "naive_escape_time": _student("naive_escape_time")}
 
 
 def _p3_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
     x1, r, r_dot, theta_hat, c1 = _students_symbols("x1 r r_dot theta_hat c1")
+    own = p3_escape(values)
+    lesson = p3_escape({"theta": 1.0, "x1_0": 1.5})
     return {
         "method": {"mutants": {"certainty equivalence": "certainty equivalence",
                                "high gain": "high-gain feedback", "Nussbaum": "Nussbaum gain",
@@ -364,9 +517,23 @@ def _p3_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
                               "no r_dot": -c1 * (x1 - r) - theta_hat * x1**2,
                               "c1 x1": r_dot - c1 * x1 - theta_hat * x1**2},
                   "alternatives": {"expanded": r_dot - c1 * x1 + c1 * r - theta_hat * x1**2}},
-        "escape_range": {"mutants": {"never (inf)": math.inf, "negative": -1.0,
-                                     "after the run": 25.0},
-                         "alternatives": {"rounded": round(p3_escape(values), 2)}},
+        "law": {"mutants": {
+            "no z1 cross term": _student("law_without_cross_term"),
+            "+c2 z2": _student("law_with_plus_c2"),
+            "theta_hat' = gamma x1^2 z1 (no tuning function)":
+                _student("law_without_tuning_function"),
+            "alpha' without its theta_hat' term": _student("law_without_estimate_rate_term"),
+            "the naive law": _student("law_naive"),
+            "a library call": _student("law_from_library")},
+            "alternatives": {"as a numpy array": _student("backstepping_law_as_array"),
+                             "as a list": _student("backstepping_law_as_list")}},
+        "escape": {"mutants": {
+            "a library call": _student("escape_from_library"),
+            "off by 0.1 s": _student("escape_late"),
+            "the lesson's numbers": _student("escape_at_the_lesson_numbers")
+            if abs(lesson - own) > 0.05 else _student("escape_late"),
+            "x2(0) = x1_0": _student("escape_x2_started_at_x1")},
+            "alternatives": {"fixed-step RK4": _student("naive_escape_time_rk4")}},
     }
 
 
@@ -404,7 +571,7 @@ def _p4_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
 
 def _p5_reference(values: Params) -> dict[str, Any]:
     z, u_c = _students_symbols("z u_c")
-    return {"mismatch": z - u_c, "mismatch_sup": mismatch_sup}
+    return {"mismatch": z - u_c, "mismatch_sup": _student("mismatch_sup")}
 
 
 def _p5_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
@@ -412,41 +579,18 @@ def _p5_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
     return {
         "mismatch": {"mutants": {"u_c - z": u_c - z, "z": z, "z + u_c": z + u_c},
                      "alternatives": {"-(u_c - z)": -(u_c - z)}},
-        "sup_public": {"mutants": {"whole run": lambda tau: _mismatch_sup_window(tau, 20.0),
-                                   "the lesson's tau": lambda tau: mismatch_sup(0.1),
-                                   "with the disturbance": _mismatch_sup_disturbed},
-                       "alternatives": {"numpy max": lambda tau: float(np.max(np.abs(
-                           _tail_gap(tau))))}},
+        "sup_public": {"mutants": {"a library call": _student("mismatch_sup_from_library"),
+                                   "whole run": _student("mismatch_sup_whole_run"),
+                                   "the lesson's tau": _student("mismatch_sup_lesson_tau"),
+                                   "with the disturbance":
+                                       _student("mismatch_sup_with_disturbance")},
+                       "alternatives": {"fixed-step RK4": _student("mismatch_sup_rk4")}},
     }
 
 
-def _tail_gap(tau: float) -> np.ndarray:
-    from adaptive_audit import Configuration, simulate
-
-    run = simulate(Configuration(actuator_time_constant=float(tau), disturbance_amplitude=0.0),
-                   "hidden")
-    tail = run.time >= run.time[-1] - 5.0
-    return (run.z - run.commanded_input)[tail]
-
-
-def _mismatch_sup_window(tau: float, window: float) -> float:
-    from adaptive_audit import Configuration, residual_bound, simulate
-
-    run = simulate(Configuration(actuator_time_constant=float(tau), disturbance_amplitude=0.0),
-                   "hidden")
-    return residual_bound(run, window)
-
-
-def _mismatch_sup_disturbed(tau: float) -> float:
-    from adaptive_audit import Configuration, simulate
-
-    run = simulate(Configuration(actuator_time_constant=float(tau)), "hidden")
-    tail = run.time >= run.time[-1] - 5.0
-    return float(np.max(np.abs(run.residual[tail])))
-
-
 def _p6_reference(values: Params) -> dict[str, Any]:
-    return {"sufficient": False, "escape_time": _p6_escape(values), "governor_radius": 1.8}
+    return {"sufficient": False, "escape_time": _p6_escape(values),
+            "governor": _student("governor")}
 
 
 def _p6_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
@@ -457,6 +601,14 @@ def _p6_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
                                if abs(values["reference_amplitude"] - 3.0) > 0.05 else 99.0,
                                "never": math.inf, "off by 0.1 s": _p6_escape(values) + 0.1},
                    "alternatives": {"rounded": round(_p6_escape(values), 2)}},
+        "governor_public": {
+            "mutants": {"no governor": _student("governor_none"),
+                        "a clip at the set's edge": _student("governor_clip_at_edge"),
+                        "zero": _student("governor_zero"),
+                        "r_dot passed through": _student("governor_rate_passed_through"),
+                        "a library call": _student("governor_from_library")},
+            "alternatives": {"R = 1.5, numpy": _student("governor_numpy"),
+                             "a clip at 1.7": _student("governor_clip")}},
     }
 
 

@@ -22,7 +22,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from adaptive_audit.exercises.extraction import extract_from_request
+from adaptive_audit.exercises.extraction import HOOK_REMOVED, extract_from_request
 
 __all__ = ["KINDS", "ACCEPTED", "Answer", "Check", "Problem", "CheckResult", "NOT_ATTEMPTED",
            "answer_request", "extract_from_request", "extract_answers", "grade_answers",
@@ -66,6 +66,11 @@ class Answer:
     synonyms : dict of str to str
         For a choice: other spellings of an option (compared after
         :func:`normalize_choice`, so case, punctuation and hyphens never matter).
+    implement : bool
+        For a function: the student writes the computation (numpy, scipy, sympy); a
+        result that calls into ``adaptive_audit`` (beyond the notebook helpers) earns
+        nothing, whatever it returns (see
+        :func:`~adaptive_audit.exercises.extraction.extract_from_request`).
     """
 
     name: str
@@ -74,6 +79,7 @@ class Answer:
     symbols: tuple[str, ...] = ()
     options: tuple[str, ...] = ()
     synonyms: Mapping[str, str] = field(default_factory=dict)
+    implement: bool = False
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
@@ -85,6 +91,8 @@ class Answer:
         unknown = set(self.synonyms.values()) - set(self.options)
         if unknown:
             raise ValueError(f"answer `{self.name}`: synonyms of unknown options {unknown}")
+        if self.implement and self.kind != "function":
+            raise ValueError(f"answer `{self.name}`: only a function is implemented")
 
 
 @dataclass(frozen=True)
@@ -279,8 +287,8 @@ def answer_request(problem: Problem, params: Params | None = None, *, hidden: bo
         if check.inputs is None or (check.hidden and not hidden):
             continue
         calls.setdefault(check.answer, {})[check.id] = [list(a) for a in check.inputs(values)]
-    return {"answers": [{"name": a.name, "kind": a.kind} for a in problem.answers],
-            "calls": calls}
+    return {"answers": [{"name": a.name, "kind": a.kind, "implement": a.implement}
+                        for a in problem.answers], "calls": calls}
 
 
 def extract_answers(problem: Problem, namespace: Mapping[str, Any],
@@ -646,6 +654,17 @@ def grade_answers(problem: Problem, extracted: Mapping[str, Any], params: Params
                                   else f"`{name}` is not defined"))
             continue
         answer = problem.answer(check.answer)
+        called = _library_calls(problem, check, datas)
+        if called:
+            name, entered = called
+            what = (f"`{name}` switched off the watch for library calls (sys.setprofile) "
+                    "while it ran, which cannot be told apart from a library call"
+                    if HOOK_REMOVED in entered else f"`{name}` calls the library "
+                    f"({', '.join(entered[:3])}) for the graded quantity")
+            results.append(result("failed", ("hidden check failed: " if check.hidden else "")
+                                  + what + "; this part is yours to write (numpy, scipy, "
+                                  "sympy), so it earns nothing as it is"))
+            continue
         share = 0.0  # for a function: the share of inputs it is right on
         try:
             if check.accept is not None:
@@ -689,6 +708,23 @@ def grade_answers(problem: Problem, extracted: Mapping[str, Any], params: Params
         results.append(result("passed" if ok else "failed", message,
                               check.points if ok else 0.0))
     return results
+
+
+def _library_calls(problem: Problem, check: Check, datas: Mapping[str, Any]
+                   ) -> tuple[str, list[str]] | None:
+    """The first answer ``check`` reads that must be implemented but called the
+    library on this check's inputs, with the library functions it entered."""
+    for name, data in datas.items():
+        if not problem.answer(name).implement or data.get("type") != "function":
+            continue
+        outputs = data.get("value", {}).get(check.id)
+        if not isinstance(outputs, list):
+            continue
+        entered = list(dict.fromkeys(f for out in outputs if isinstance(out, dict)
+                                     for f in out.get("library", ())))
+        if entered:
+            return name, entered
+    return None
 
 
 def _compare_function(check: Check, answer: Answer, data: dict[str, Any], values: Params

@@ -43,7 +43,8 @@ KERNEL_UID_BASE = 61000
 
 #: What the student-facing package leaves out, relative to the package folder: the
 #: answer key, the hidden checks and the grader itself.
-STAGE_EXCLUDES = ("exercises/key.py", "exercises/hidden.py", "grading")
+STAGE_EXCLUDES = ("exercises/key.py", "exercises/hidden.py", "exercises/reference_code.py",
+                  "grading")
 
 #: The kernel's home, working folder and temporary folder (a tmpfs).
 KERNEL_HOME = "/tmp"

@@ -67,6 +67,17 @@ def _value(entry: Any) -> dict[str, Any]:
     return _unsupported(f"{str(kind)[:40]}")
 
 
+def _library(entry: Any) -> dict[str, Any]:
+    """The library functions an implemented answer's call entered, if it says so."""
+    called = entry.get("library") if isinstance(entry, dict) else None
+    if called is None:
+        return {}
+    if not isinstance(called, list) or not called or len(called) > 5 or \
+            not all(isinstance(c, str) for c in called):
+        return {"library": ["(a malformed record of library calls)"]}
+    return {"library": [c[:200] for c in called]}
+
+
 def _function(entry: dict[str, Any], calls: dict[str, list[Any]]) -> dict[str, Any]:
     outputs = entry.get("value")
     if not isinstance(outputs, dict):
@@ -79,8 +90,8 @@ def _function(entry: dict[str, Any], calls: dict[str, list[Any]]) -> dict[str, A
         elif isinstance(got, list) and len(got) == len(inputs):
             kept[check_id] = [
                 {"status": "error", "value": str(g.get("value"))[:300]}
-                if isinstance(g, dict) and g.get("status") == "error" else _value(g)
-                for g in got]
+                if isinstance(g, dict) and g.get("status") == "error" else
+                {**_value(g), **_library(g)} for g in got]
         else:
             kept[check_id] = []  # judged as "not evaluated on every input"
     return {"status": "ok", "type": "function", "value": kept}
