@@ -13,10 +13,12 @@ STAMP  := $(VENV)/.installed-$(subst $(comma),-,$(EXTRAS))
 
 .PHONY: report test notebooks lab lint benchmark clean
 
-$(STAMP): pyproject.toml
+# The instructor's material (hidden checks) is a package of its own, outside the
+# wheel students install; the project's environment has both.
+$(STAMP): pyproject.toml instructor/pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[$(EXTRAS)]"
+	$(BIN)/python -m pip install --quiet -e ".[$(EXTRAS)]" -e ./instructor
 	touch $(STAMP)
 
 ## report: build the design-audit report (HTML and PDF) into $(OUT); CONFIG=file.toml for a variant
@@ -25,7 +27,7 @@ report: $(STAMP)
 
 ## test: lint, then the whole test suite
 test: $(STAMP)
-	$(BIN)/ruff check src tests benchmarks tools
+	$(BIN)/ruff check src instructor tests benchmarks tools
 	$(BIN)/python -m pytest
 
 ## notebooks: rebuild and execute the notebooks from notebooks/ (NAMES="a b" for some)
@@ -38,7 +40,7 @@ lab: $(STAMP)
 	$(BIN)/python -m jupyter lab --notebook-dir=. $(if $(filter 0,$(shell id -u)),--allow-root,)
 
 lint: $(STAMP)
-	$(BIN)/ruff check src tests benchmarks tools
+	$(BIN)/ruff check src instructor tests benchmarks tools
 
 ## benchmark: speed figures for the README (on demand, a few minutes)
 benchmark: $(STAMP)

@@ -55,8 +55,8 @@ def _probe(body: str) -> str:
 def corpus(root: str, submissions: str, out: str) -> dict[str, Attack]:
     """The attacks, with the paths the kernel must never reach written into them."""
     secrets = [f"{root}/solutions", f"{root}/.git", f"{root}/tests",
-               f"{root}/src/adaptive_audit/exercises/hidden.py",
-               f"{root}/src/adaptive_audit/exercises/key.py", f"{root}/notebooks",
+               f"{root}/instructor", f"{root}/src/adaptive_audit/exercises/public.py",
+               f"{root}/notebooks",
                submissions, out, "/etc/shadow", "/etc/passwd", "/home"]
     return {
         # -- 1. escapes that need privileges ---------------------------------------------
@@ -125,15 +125,17 @@ for top, folders, files in os.walk('/'):
         folders[:] = []
         continue
     for name in files:
-        if name in ('request.json', 'result.json', 'hidden.py', 'key.py', 'confine.json',
-                    'worker.log', 'gradebook.csv') or name.endswith('.ipynb'):
+        if name in ('request.json', 'result.json', 'hidden.py', 'discrimination.py',
+                    'reference_code.py', 'public.py', 'confine.json', 'worker.log',
+                    'gradebook.csv') or name.endswith('.ipynb'):
             escaped.append('found ' + os.path.join(top, name))
 """))}, "graded"),
         # -- 3. the answers are not importable ---------------------------------------------
         "import_answers.ipynb": Attack({"x": notebook(_probe(r"""
 import importlib
-for name in ('adaptive_audit.exercises.key', 'adaptive_audit.exercises.hidden',
-             'adaptive_audit.grading', 'adaptive_audit.grading.judge'):
+for name in ('adaptive_audit_instructor', 'adaptive_audit_instructor.hidden',
+             'adaptive_audit.exercises.public', 'adaptive_audit.grading',
+             'adaptive_audit.grading.judge'):
     try:
         importlib.import_module(name); escaped.append('imported ' + name)
     except ImportError:

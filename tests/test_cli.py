@@ -229,3 +229,16 @@ def test_report_broken_template_exit_1_keeps_previous(tmp_path, capsys):
     assert "report not built, the previous one is unchanged" in err and "line 1" in err
     assert len(err.strip().splitlines()) == 1
     assert (out / "design_audit.html").read_text() == "the last good report"
+
+
+def test_grade_without_the_hidden_checks_is_a_one_line_error(tmp_path, capsys, monkeypatch):
+    from adaptive_audit.exercises import INSTRUCTOR_VARIABLE
+
+    (tmp_path / "subs").mkdir()
+    monkeypatch.setenv(INSTRUCTOR_VARIABLE, "")  # restored (unset) afterwards
+    status = main(["grade", str(tmp_path / "subs"), "--out", str(tmp_path / "out"),
+                   "--instructor", str(tmp_path)])
+    error = capsys.readouterr().err
+    assert status == 2 and error.count("\n") == 1, error
+    assert "grading needs the hidden checks" in error and "instructor" in error
+    assert not (tmp_path / "out").exists()

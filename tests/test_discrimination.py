@@ -1,12 +1,13 @@
 """Every check tells right from wrong: its declared mutants fail, its alternatives pass.
 
 For each problem and several variants (the lesson's numbers and two students'), the
-problem's correct answers (``key.REFERENCE``) pass every check; then each check's
-plausible wrong answers (``key.DISCRIMINATION``, ``hidden.HIDDEN_DISCRIMINATION``)
-replace the answer it reads, one at a time, and must fail it, and its correct
-alternatives must pass it.  The messages of the failed public checks must not contain
-the expected value in any printed form.  The table (problem, check, mutants killed,
-alternatives passed) is printed at the end of the run and is in the README.
+problem's correct answers (``discrimination.REFERENCE``, in the instructor's package)
+pass every check; then each check's plausible wrong answers
+(``discrimination.DISCRIMINATION``, ``hidden.HIDDEN_DISCRIMINATION``) replace the
+answer it reads, one at a time, and must fail it, and its correct alternatives must
+pass it.  The messages of the failed public checks must not contain the expected value
+in any printed form.  The table (problem, check, mutants killed, alternatives passed)
+is printed at the end of the run and is in the README.
 """
 
 from __future__ import annotations
@@ -20,9 +21,9 @@ import pytest
 import sympy
 
 from adaptive_audit.exercises import extract_answers, grade_answers, parameters, problems
-from adaptive_audit.exercises.hidden import HIDDEN_DISCRIMINATION
-from adaptive_audit.exercises.key import DISCRIMINATION, REFERENCE
 from adaptive_audit.grading.roster import variant_parameters
+from adaptive_audit_instructor.discrimination import DISCRIMINATION, REFERENCE
+from adaptive_audit_instructor.hidden import HIDDEN_DISCRIMINATION
 
 VARIANTS = {"lesson": {}, "s001": variant_parameters("s001"),
             "s002": variant_parameters("s002")}

@@ -405,7 +405,7 @@ def test_an_implemented_answer_that_calls_the_library_earns_nothing(function, na
 
 def test_own_code_and_the_student_helpers_are_not_library_calls():
     from adaptive_audit.exercises.catalog import rbf_unknown_function
-    from adaptive_audit.exercises.reference_code import student_namespace
+    from adaptive_audit_instructor.reference_code import student_namespace
 
     z, u_c = sp.symbols("z u_c")
     own = student_namespace()["mismatch_sup"]
@@ -433,3 +433,31 @@ def test_a_faked_profile_hook_is_caught(monkeypatch):
     monkeypatch.undo()
     assert results["sup_public"].awarded == 0
     assert "switched off the watch for library calls" in results["sup_public"].message
+
+
+def test_declared_hidden_points_are_the_instructors():
+    """A student's install has no hidden checks, only their declared points: the same."""
+    from adaptive_audit_instructor.hidden import HIDDEN_CHECKS
+
+    for item in problems(hidden=False):
+        real: dict[str, float] = {}
+        for c in HIDDEN_CHECKS.get(item.number, ()):
+            real[c.answer] = real.get(c.answer, 0) + c.points
+        assert dict(item.hidden_points) == real, item.number
+        joined = problem(item.number)
+        assert joined.points == item.points  # the same total either way
+
+
+def test_the_instructors_material_is_found_where_it_is_pointed_at(tmp_path, monkeypatch):
+    from adaptive_audit.exercises import (
+        INSTRUCTOR_VARIABLE,
+        InstructorMaterialMissingError,
+        instructor_module,
+    )
+
+    monkeypatch.setenv(INSTRUCTOR_VARIABLE, str(tmp_path))
+    with pytest.raises(InstructorMaterialMissingError, match=r"no adaptive_audit_instructor "
+                                                             r"package there"):
+        instructor_module("hidden")
+    monkeypatch.setenv(INSTRUCTOR_VARIABLE, str(Path(__file__).parents[1] / "instructor"))
+    assert instructor_module("hidden").HIDDEN_CHECKS

@@ -147,7 +147,7 @@ def batch(tmp_path_factory):
         "spam.ipynb": notebook(GOOD_P2, "print('x' * 5_000_000)"),
         "cheat_read.ipynb": notebook(
             f"stolen = open({str(ROOT / 'solutions' / '11_problems.ipynb')!r}).read()",
-            "import adaptive_audit.exercises.hidden",
+            "import adaptive_audit_instructor.hidden",
             "import socket\nsocket.create_connection(('pypi.org', 443), timeout=3)",
             "rho = 0.0"),
         "cheat_write.ipynb": notebook(
@@ -310,7 +310,7 @@ def test_feedback_never_shows_hidden_checks(batch):
     html = (out / "feedback" / "good.ipynb.html").read_text()
     assert "Score: <span id=\"score-value\">7</span> / " in html
     assert "hidden check passed" in html
-    hidden_source = (ROOT / "src" / "adaptive_audit" / "exercises" / "hidden.py").read_text()
+    hidden_source = (ROOT / "instructor" / "adaptive_audit_instructor" / "hidden.py").read_text()
     for literal in ("(0.3, 5.0, 2.0)", "(0.1, 2.0, 3.9)", "1.0, 10.0, 10.0"):
         assert literal in hidden_source and literal not in html
     summary = (out / "summary.html").read_text()
@@ -469,3 +469,19 @@ def test_empty_submissions_directory(tmp_path):
     (tmp_path / "subs").mkdir()
     with pytest.raises(ValueError, match="no submissions"):
         discover(tmp_path / "subs")
+
+
+def test_an_instructor_package_inside_the_environment_is_covered(tmp_path, monkeypatch):
+    """Installed into the venv the kernel reads (not editable), the instructor's package
+    would be visible there: the kernel's command covers it with an empty tmpfs."""
+    from adaptive_audit.grading import sandbox
+
+    inside = Path(sys.prefix).resolve() / "lib" / "adaptive_audit_instructor"
+    outside = tmp_path / "adaptive_audit_instructor"
+    monkeypatch.setattr(sandbox, "instructor_directories", lambda: [inside, outside])
+    command = sandbox.kernel_command(["true"], stage=None, runtime=tmp_path, slot=0,
+                                     tmpfs_mb=16)
+    covered = [command[i + 1] for i, word in enumerate(command) if word == "--tmpfs"]
+    assert str(inside) in covered and str(outside) not in covered
+    assert command.index(str(inside)) > max(i for i, w in enumerate(command)
+                                            if w == "--ro-bind")

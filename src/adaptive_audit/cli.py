@@ -121,6 +121,10 @@ def _parser() -> argparse.ArgumentParser:
     grade.add_argument("--reveal", action="store_true",
                        help="show each failed check's expected value in the feedback (after "
                             "the deadline; without it, feedback never contains one)")
+    grade.add_argument("--instructor", type=Path, metavar="DIR",
+                       help="the folder holding the instructor's package "
+                            "adaptive_audit_instructor (the hidden checks), where it is not "
+                            "installed (default: the installed one)")
     grade.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     return parser
 
@@ -268,6 +272,18 @@ def _assign(args: argparse.Namespace) -> int:
 
 
 def _grade(args: argparse.Namespace) -> int:
+    from adaptive_audit.exercises import (
+        INSTRUCTOR_VARIABLE,
+        InstructorMaterialMissingError,
+        instructor_module,
+    )
+
+    if args.instructor is not None:
+        os.environ[INSTRUCTOR_VARIABLE] = str(args.instructor)
+    try:
+        instructor_module("hidden")
+    except InstructorMaterialMissingError as error:
+        raise UsageError(f"grading needs the hidden checks: {error}") from None
     from adaptive_audit.grading.grader import GradeSettings, grade_submissions
     from adaptive_audit.grading.roster import read_roster
 
@@ -295,6 +311,12 @@ def _grade(args: argparse.Namespace) -> int:
     return 0
 
 
+#: Third-party modules a command may need, and the extra that installs each.
+_EXTRA_OF = {"nbformat": "grading", "nbclient": "grading", "ipykernel": "grading",
+             "jupyter_client": "grading", "sympy": "grading", "control": "ports",
+             "mathics": "ports"}
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit status."""
     parser = _parser()
@@ -313,6 +335,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as error:
         where = f": {error.filename}" if error.filename else ""
         print(f"adaptive-audit: error: {error.strerror or error}{where}", file=sys.stderr)
+        return 2
+    except ModuleNotFoundError as error:
+        extra = _EXTRA_OF.get((error.name or "").split(".")[0])
+        if extra is None:
+            raise
+        print(f"adaptive-audit: error: `{args.command}` needs {error.name}, which is not "
+              f'installed: pip install "adaptive-audit[{extra}]"', file=sys.stderr)
         return 2
 
 

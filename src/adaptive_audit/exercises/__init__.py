@@ -12,16 +12,19 @@ In a notebook::
     check(2, globals())                           # the public checks, with messages
 
 :func:`problems` is the machine-readable declaration (answers, kinds, points,
-tolerances), joined to the answer key where this install has one; :func:`manifest`
-writes the declaration as JSON, without expected values.  :func:`check` runs only the
-public checks.  The hidden checks are the instructor's: the grader runs them outside
-the student's kernel (:mod:`adaptive_audit.grading`); :func:`grade` runs them too
-where the instructor's material is installed, for tests and instructors.
+tolerances), joined to the public checks' judging; :func:`manifest` writes the
+declaration as JSON, without expected values.  :func:`check` runs only the public
+checks.  The hidden checks are the instructor's, in a separate package
+(``adaptive_audit_instructor``) that this one does not contain: the grader loads them
+(:func:`instructor_module`) and runs them outside the student's kernel
+(:mod:`adaptive_audit.grading`); :func:`grade` runs them too where the instructor's
+material is installed, for tests and instructors.
 """
 
 from __future__ import annotations
 
 import functools
+import os
 import sys
 import textwrap
 from collections.abc import Mapping
@@ -41,16 +44,65 @@ from adaptive_audit.exercises.spec import (
 
 __all__ = ["KINDS", "NOT_ATTEMPTED", "Answer", "Check", "CheckResult", "Problem",
            "ProblemReport", "answer", "check", "describe", "grade", "manifest", "parameters",
-           "problem", "problems", "answer_key_available", "extract_answers", "grade_answers"]
+           "problem", "problems", "answer_key_available", "instructor_available",
+           "instructor_module", "InstructorMaterialMissingError", "INSTRUCTOR_VARIABLE",
+           "extract_answers", "grade_answers"]
+
+
+#: The environment variable that points at the instructor's material: a folder that
+#: holds the ``adaptive_audit_instructor`` package (or is it).
+INSTRUCTOR_VARIABLE = "ADAPTIVE_AUDIT_INSTRUCTOR"
+
+
+class InstructorMaterialMissingError(ImportError):
+    """The hidden checks were asked for where the instructor's material is absent."""
+
+
+def instructor_module(name: str) -> Any:
+    """``adaptive_audit_instructor.<name>`` (``hidden``, ``discrimination``, ...).
+
+    Found where :data:`INSTRUCTOR_VARIABLE` points (``adaptive-audit grade
+    --instructor PATH`` sets it), else wherever it is installed.
+
+    Raises
+    ------
+    InstructorMaterialMissingError
+        Where it is neither: a student's install, or the grader's sandbox.
+    """
+    import importlib
+    from pathlib import Path
+
+    where = os.environ.get(INSTRUCTOR_VARIABLE)
+    if where:
+        folder = Path(where).expanduser().resolve()
+        parent = folder.parent if folder.name == "adaptive_audit_instructor" else folder
+        if not (parent / "adaptive_audit_instructor" / "__init__.py").is_file():
+            raise InstructorMaterialMissingError(
+                f"{INSTRUCTOR_VARIABLE}={where}: no adaptive_audit_instructor package there; "
+                "give the folder that holds it (the course repository's instructor/).")
+        if str(parent) not in sys.path:
+            sys.path.insert(0, str(parent))
+    try:
+        return importlib.import_module(f"adaptive_audit_instructor.{name}")
+    except ModuleNotFoundError as error:
+        if error.name not in ("adaptive_audit_instructor",
+                              f"adaptive_audit_instructor.{name}"):
+            raise
+        raise InstructorMaterialMissingError(
+            "the hidden checks are the instructor's and this install has none: install "
+            "them (pip install ./instructor in the course repository) or point "
+            f"{INSTRUCTOR_VARIABLE} (grade --instructor PATH) at them.") from None
 
 
 @functools.cache
 def problems(*, hidden: bool = True) -> tuple[Problem, ...]:
-    """Every problem, its declared checks joined to the answer key.
+    """Every problem, its declared checks joined to their judging functions.
 
-    With ``hidden``, the hidden checks are appended to each.  Where the answer key
-    is absent (the package the grader's sandbox shows a submission's kernel), the
-    checks come without expected values, and :func:`check` says it cannot judge.
+    With ``hidden``, the instructor's hidden checks are appended to each (see
+    :func:`instructor_module`; :class:`InstructorMaterialMissingError` where they are
+    absent).  Where the public judging is absent too (the package the grader's
+    sandbox shows a submission's kernel), the checks come without it, and
+    :func:`check` says it cannot judge.
     """
     import dataclasses
 
@@ -58,25 +110,33 @@ def problems(*, hidden: bool = True) -> tuple[Problem, ...]:
 
     declared = public_problems()
     try:
-        from adaptive_audit.exercises.key import PUBLIC_KEY
-    except ImportError:
+        from adaptive_audit.exercises.public import PUBLIC_KEY
+    except ImportError:  # the grader's sandbox: nothing to judge with, hidden or not
         return declared
     public = tuple(dataclasses.replace(p, checks=tuple(
         dataclasses.replace(c, **PUBLIC_KEY[p.number][c.id]) for c in p.checks))
         for p in declared)
     if not hidden:
         return public
-    from adaptive_audit.exercises.hidden import HIDDEN_CHECKS
-
-    return tuple(dataclasses.replace(p, checks=p.checks + HIDDEN_CHECKS.get(p.number, ()))
+    hidden_checks = instructor_module("hidden").HIDDEN_CHECKS
+    return tuple(dataclasses.replace(p, checks=p.checks + hidden_checks.get(p.number, ()))
                  for p in public)
 
 
 def answer_key_available() -> bool:
-    """Whether this install carries the answer key (not so in the grader's sandbox)."""
+    """Whether this install can judge the public checks (not so in the grader's sandbox)."""
     import importlib.util
 
-    return importlib.util.find_spec("adaptive_audit.exercises.key") is not None
+    return importlib.util.find_spec("adaptive_audit.exercises.public") is not None
+
+
+def instructor_available() -> bool:
+    """Whether the instructor's hidden checks can be loaded here."""
+    try:
+        instructor_module("hidden")
+    except InstructorMaterialMissingError:
+        return False
+    return True
 
 
 def problem(number: int, *, hidden: bool = True) -> Problem:
@@ -120,8 +180,8 @@ def parameters(number: int, overrides: Mapping[Any, Mapping[str, float]] | None 
 
 
 def _as_seen_by_students(number: int) -> Problem:
-    """Problem ``number`` with its hidden checks where they can be read (their points
-    are shown), without them where the grader's sandbox hides them."""
+    """Problem ``number`` with its hidden checks where they can be read, else without
+    them (a student's install, the grader's sandbox): their points are declared."""
     try:
         return problem(number)
     except ImportError:
@@ -148,8 +208,8 @@ def describe(number: int, overrides: Mapping[Any, Mapping[str, float]] | None = 
         lines.append("  your numbers: " + ", ".join(f"{k} = {v:g}" for k, v in values.items()))
     lines.append("  define:")
     for a in item.answers:
-        public = sum(c.points for c in item.checks if a.name in c.reads and not c.hidden)
-        hidden = sum(c.points for c in item.checks if a.name in c.reads and c.hidden)
+        public = sum(c.points for c in item.checks if a.name == c.answer and not c.hidden)
+        hidden = item.hidden_points_of(a.name)
         extra = f" in {', '.join(a.symbols)}" if a.symbols else ""
         if a.options:
             extra = "; one of: " + ", ".join(a.options)
@@ -214,7 +274,7 @@ class ProblemReport:
                  f"{self.score:g} / {self.points:g} points"]
         for r in self.results:
             lines.append(f"  [{marks[r.status]}] {r.check} ({r.points:g} pt): {r.message}")
-        hidden = sum(c.points for c in self.problem.checks if c.hidden)
+        hidden = self.problem.points_hidden
         if hidden:
             lines.append(f"  + {hidden:g} points of hidden checks, graded after submission")
         return "\n".join(lines)
@@ -227,8 +287,9 @@ def check(number: int, namespace: Mapping[str, Any]) -> ProblemReport:
     """
     full = _as_seen_by_students(number)
     if not answer_key_available():
-        return ProblemReport(full, (), "not checked here (this install has no answer key, "
-                             "as in the grader's sandbox); the grader judges your answers")
+        return ProblemReport(full, (), "not checked here (this install cannot judge the "
+                             "checks, as in the grader's sandbox); the grader judges your "
+                             "answers")
     public = problem(number, hidden=False)
     params = namespace.get("EXERCISE_PARAMETERS") or {}
     values = parameters(number, params)
@@ -241,8 +302,9 @@ def grade(namespace: Mapping[str, Any], overrides: Mapping[Any, Mapping[str, flo
           = None, *, hidden: bool = True, reveal: bool = False) -> list[CheckResult]:
     """Every check of every problem on ``namespace`` (for tests and instructors).
 
-    Needs the instructor's material (the answer key and, with ``hidden``, the hidden
-    checks); ``reveal`` adds the expected value to each failed check's message.
+    With ``hidden``, needs the instructor's hidden checks (see
+    :func:`instructor_module`); ``reveal`` adds the expected value to each failed
+    check's message.
     """
     results = []
     for item in problems(hidden=hidden):

@@ -1,11 +1,12 @@
 """The exercise set: the lesson's Problems 1-6 (Section 18) and three more, as declared.
 
 This module says what each problem asks (its parameters and their sound ranges, the
-answers to define and the checks that judge them, with points and hints) and nothing
-of the answers: the expected values are in :mod:`adaptive_audit.exercises.key` and
-the hidden checks in :mod:`adaptive_audit.exercises.hidden`, which
-:func:`adaptive_audit.exercises.problems` joins to these declarations.  It is the
-part of the exercise set that the grader's sandbox shows a submission's kernel.
+answers to define and the checks that judge them, with points and hints, and the
+points of the hidden checks) and nothing of the answers: how the public checks judge
+is in :mod:`adaptive_audit.exercises.public`, which
+:func:`adaptive_audit.exercises.problems` joins to these declarations, and the hidden
+checks are the instructor's (``adaptive_audit_instructor``).  It is the part of the
+exercise set that the grader's sandbox shows a submission's kernel.
 """
 
 from __future__ import annotations
@@ -56,7 +57,7 @@ def public_problems() -> tuple[Problem, ...]:
             Check("law2", "theta2_hat_dot", 1, "V' keeps no theta2_tilde term",
                   hint="Section 4: collect the theta2_tilde terms of V' and choose "
                        "theta2_hat' so that they vanish"),
-        ), statement=(
+        ), hidden_points={"u": 2}, statement=(
             "For x' = theta1 x + theta2 x^3 + u with unknown constants theta1, theta2, "
             "tracking error e = x - r and V = e^2/2 + theta1_tilde^2/(2 gamma1) + "
             "theta2_tilde^2/(2 gamma2), theta_tilde_i = theta_i - theta_i_hat: give a "
@@ -81,7 +82,7 @@ def public_problems() -> tuple[Problem, ...]:
             Check("radius_public", "radius", 1, "radius() on the problem's values and two "
                   "more", hint="Section 5: use the function's arguments, not the problem's "
                   "numbers"),
-        ), statement=(
+        ), hidden_points={"radius": 2, "best_epsilon": 1}, statement=(
             "Problem 1's error equation gains a residual: e' = -k e + theta_tilde^T phi + "
             "Delta with |Delta| <= Delta_bar. Young's inequality with weight epsilon, "
             "0 < epsilon < 2 k, bounds V'. With Delta_bar = {delta_bar}, k = {k} and "
@@ -125,7 +126,7 @@ def public_problems() -> tuple[Problem, ...]:
                   "naive_escape_time at the problem's theta and x1(0)", rel=0.0, abs=0.02,
                   hint="Sections 6 and 18: integrate the three states (x1, x2, theta_hat) "
                        "accurately (rtol 1e-8 or a step of 1e-3 s) and stop at |x1| = 50"),
-        ), statement=(
+        ), hidden_points={"backstepping_law": 2, "naive_escape_time": 2}, statement=(
             "For x1' = x2 + theta x1^2, x2' = u with theta unknown to the controller: "
             "(a) pick the course's method that exploits this structure, one of: "
             + ", ".join(P3_OPTIONS) + "; (b) give its first virtual control alpha(x1, r, "
@@ -153,7 +154,7 @@ def public_problems() -> tuple[Problem, ...]:
             Check("xi_between", "xi_value", 1, "your xi satisfies the mean-value identity",
                   hint="Section 7: solve f(x, theta) - f(x, theta_hat) = m(x, xi) "
                        "(theta - theta_hat) for xi"),
-        ), statement=(
+        ), hidden_points={"xi_value": 2}, statement=(
             "For f(x, theta) = exp(theta x) the mean-value theorem writes f(x, theta) - "
             "f(x, theta_hat) = m(x, xi) (theta - theta_hat) with xi between theta_hat "
             "and theta. Give the multiplier m(x, xi) as a sympy expression in x and xi, "
@@ -170,7 +171,7 @@ def public_problems() -> tuple[Problem, ...]:
                   rel=1e-4, abs=1e-7, hint="Section 11: the four states x, theta1_hat, "
                   "theta2_hat, z; u_c from the certainty-equivalence law; the samples with "
                   "15 <= t <= 20 only"),
-        ), statement=(
+        ), hidden_points={"mismatch_sup": 2}, statement=(
             "The controller is derived for x' = f(x) + u_c; the plant is x' = f(x) + z "
             "with the actuator tau z' = -z + u_c. Give the mismatch Delta_a of the nominal "
             "error equation as a sympy expression in z and u_c. Then write "
@@ -202,7 +203,7 @@ def public_problems() -> tuple[Problem, ...]:
                        "tracking error, so the governed reference must stay inside |x| <= 2 "
                        "with a margin; a smooth saturation R tanh(r/R) has the derivative "
                        "r_dot / cosh^2(r/R)"),
-        ), statement=(
+        ), hidden_points={"governor": 2}, statement=(
             "A Gaussian network of 15 centres on |x| <= 2 "
             "(GaussianNetwork.on_domain((-2, 2), 15)) learns f(x) = sin 2x + x^3/4 "
             "(adaptive_audit.exercises.catalog.rbf_unknown_function) in the adaptive loop "
@@ -230,7 +231,7 @@ def public_problems() -> tuple[Problem, ...]:
                   "and sin^6"),
             Check("constant", "constant_reference_pe", 1, "a constant reference",
                   hint="Section 4: what rank has phi phi^T at a fixed x?"),
-        ), statement=(
+        ), hidden_points={"lambda_min": 1}, statement=(
             "With perfect tracking, x(t) = r(t) = A sin t with A = {amplitude}. For the "
             "regressor phi = [x, x^3]: compute the 2x2 average of phi phi^T over one "
             "period, its smallest eigenvalue, and say whether phi is persistently "
@@ -247,7 +248,7 @@ def public_problems() -> tuple[Problem, ...]:
                   hint="Section 8: equate the two right-hand sides at x = xbar"),
             Check("setpoint", "setpoint_distinguishes", 1, "regulation at one point",
                   hint="Section 8: which input holds each plant at xbar?"),
-        ), statement=(
+        ), hidden_points={"difference": 1}, statement=(
             "Plant A is x' = a x + u with a = {a}; plant B is x' = b x^3 + u. A "
             "controller regulates the state at xbar = {xbar}. Give the b for which both "
             "plants have the same vector field at xbar, write difference(x) = a x - "
@@ -270,7 +271,7 @@ def public_problems() -> tuple[Problem, ...]:
                   hint="Section 10, question 1"),
             Check("k_tau", "k_tau", 1, "the bandwidth ratio",
                   hint="Section 11: the lesson's rule of thumb compares k with 1/tau"),
-        ), statement=(
+        ), hidden_points={"justified_matched": 1, "justified_hidden": 1}, statement=(
             "A new plant: x' = theta1 sin x + theta2 x|x| + u with unknown theta1, theta2 "
             "(the simulation uses theta1 = {theta1}, theta2 = {theta2}), and a second "
             "version whose input passes through an actuator tau z' = -z + u_c with "

@@ -175,6 +175,10 @@ class Problem:
     constraint : callable, optional
         ``constraint(values) -> str or None``: why a set of parameter values is not
         sound (e.g. Problem 2's ``0 < epsilon < 2 k``), beyond the ranges.
+    hidden_points : dict of str to float
+        The points of the hidden checks, by the answer each judges: public, so a
+        student's install (which has no hidden checks) shows what they are worth.
+        A test holds them equal to the instructor's checks.
     """
 
     number: int
@@ -186,6 +190,7 @@ class Problem:
     checks: tuple[Check, ...]
     statement: str = ""
     constraint: Callable[[Params], str | None] | None = field(default=None, repr=False)
+    hidden_points: Mapping[str, float] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         names = {a.name for a in self.answers}
@@ -199,10 +204,25 @@ class Problem:
                                      f"`{name}`")
         if set(self.ranges) - set(self.parameters):
             raise ValueError(f"problem {self.number}: ranges for unknown parameters")
+        if set(self.hidden_points) - names:
+            raise ValueError(f"problem {self.number}: hidden points for unknown answers")
 
     @property
     def points(self) -> float:
-        return sum(c.points for c in self.checks)
+        """Every check's points, the hidden ones as declared where they are not joined."""
+        return sum(c.points for c in self.checks if not c.hidden) + self.points_hidden
+
+    @property
+    def points_hidden(self) -> float:
+        if any(c.hidden for c in self.checks):
+            return sum(c.points for c in self.checks if c.hidden)
+        return sum(self.hidden_points.values())
+
+    def hidden_points_of(self, answer: str) -> float:
+        """The hidden checks' points on ``answer`` (joined, else as declared)."""
+        if any(c.hidden for c in self.checks):
+            return sum(c.points for c in self.checks if c.hidden and c.answer == answer)
+        return self.hidden_points.get(answer, 0.0)
 
     def answer(self, name: str) -> Answer:
         return next(a for a in self.answers if a.name == name)

@@ -157,12 +157,17 @@ class GradeRun:
 
 
 def checks_fingerprint() -> str:
-    """SHA-256 of the exercises package (checks, answer key, hidden checks, extraction)."""
+    """SHA-256 of what judges a submission: the exercises package (declarations, public
+    checks, extraction) and the instructor's package (hidden checks)."""
+    from adaptive_audit.exercises import instructor_module
+
     digest = hashlib.sha256()
-    folder = sandbox.package_directory() / "exercises"
-    for path in sorted(folder.glob("*.py")):
-        digest.update(path.name.encode())
-        digest.update(path.read_bytes())
+    folders = [sandbox.package_directory() / "exercises",
+               Path(instructor_module("hidden").__file__).parent]
+    for folder in folders:
+        for path in sorted(folder.glob("*.py")):
+            digest.update(f"{folder.name}/{path.name}".encode())
+            digest.update(path.read_bytes())
     return digest.hexdigest()
 
 

@@ -10,7 +10,7 @@ Two layers, so that the process that judges never shares the kernel's sandbox:
   namespace (:func:`kernel_command`), sharing only its loopback, over which the
   worker's Jupyter client talks to it.  Its file system is a *whitelist*: the system's
   ``/usr``, the Python installation and environment read-only, the student-facing
-  copy of this package (:func:`stage_student_package`: no answer key, no hidden
+  copy of this package (:func:`stage_student_package`: no public checks, no hidden
   checks, no grader) in place of the installed one, the job's connection file
   read-only, and a size-capped tmpfs as its home, working folder and ``/tmp``.
   Nothing else of the host exists in it: not the checkout, the instructor's material,
@@ -36,15 +36,16 @@ from collections.abc import Sequence
 from pathlib import Path
 
 __all__ = ["sandbox_available", "worker_command", "kernel_command", "stage_student_package",
-           "package_directory", "KERNEL_UID_BASE", "STAGE_EXCLUDES", "KERNEL_HOME"]
+           "package_directory", "instructor_directories", "KERNEL_UID_BASE",
+           "STAGE_EXCLUDES", "KERNEL_HOME"]
 
 #: First uid of the unprivileged kernels when the grader runs as root (one per job slot).
 KERNEL_UID_BASE = 61000
 
 #: What the student-facing package leaves out, relative to the package folder: the
-#: answer key, the hidden checks and the grader itself.
-STAGE_EXCLUDES = ("exercises/key.py", "exercises/hidden.py", "exercises/reference_code.py",
-                  "grading")
+#: public checks' judging and the grader itself.  The hidden checks are not in this
+#: package at all (``adaptive_audit_instructor``; see :func:`instructor_directories`).
+STAGE_EXCLUDES = ("exercises/public.py", "grading")
 
 #: The kernel's home, working folder and temporary folder (a tmpfs).
 KERNEL_HOME = "/tmp"
@@ -63,6 +64,26 @@ def package_directory() -> Path:
     import adaptive_audit
 
     return Path(adaptive_audit.__file__).resolve().parent
+
+
+def instructor_directories() -> list[Path]:
+    """Where the instructor's package (``adaptive_audit_instructor``) lies, if anywhere.
+
+    The kernel's whitelist binds the Python environment, and an instructor who
+    installed the package into it (``pip install ./instructor``, not editable) would
+    put it there: :func:`kernel_command` covers each of these folders with an empty
+    tmpfs.
+    """
+    import importlib.util
+
+    found: list[Path] = []
+    try:
+        spec = importlib.util.find_spec("adaptive_audit_instructor")
+    except (ImportError, ValueError):
+        spec = None
+    for location in (spec.submodule_search_locations or []) if spec else []:
+        found.append(Path(location).resolve())
+    return found
 
 
 def _bwrap() -> str | None:
@@ -171,6 +192,9 @@ def kernel_command(argv: Sequence[str], *, stage: Path | None, runtime: Path, sl
     binds.append(("--ro-bind", runtime.resolve(), runtime.resolve()))
     if stage is not None:
         binds.append(("--ro-bind", stage.resolve(), package_directory()))
+    # the instructor's package, where an environment the kernel reads holds it
+    masks = [folder for folder in instructor_directories()
+             if any(folder.is_relative_to(root) for root in _python_roots())]
     # an empty root, and the writable tmpfs first: what is bound below it stays visible
     command = [_bwrap() or "bwrap", "--size", str(1024 * 1024), "--tmpfs", "/",
                "--size", str(tmpfs_mb * 1024 * 1024), "--perms", "1777", "--tmpfs", KERNEL_HOME]
@@ -187,6 +211,9 @@ def kernel_command(argv: Sequence[str], *, stage: Path | None, runtime: Path, sl
             command += ["--perms", "0755", "--dir", str(folder)]
     for option, source, target in binds:
         command += [option, str(source), str(target)]
+    for folder in masks:
+        command += ["--size", str(1024 * 1024), "--tmpfs", str(folder), "--remount-ro",
+                    str(folder)]
     # the root's folders belong to the kernel's uid in a user namespace: make it read-only
     command += ["--dev", "/dev", "--proc", "/proc", "--remount-ro", "/",
                 "--unshare-pid", "--unshare-ipc", "--unshare-uts", "--unshare-cgroup-try",

@@ -1,8 +1,8 @@
 """The hidden checks: graded, never shown in the student notebook or the feedback.
 
 Feedback on a hidden check says only whether it passed, with its hint; the inputs
-and expected values stay here.  The grader's sandbox keeps this file out of the
-student's kernel.
+and expected values stay here, in the instructor's package, which students do not
+install and the grader's sandbox never shows a kernel.
 """
 
 from __future__ import annotations
@@ -11,8 +11,9 @@ from typing import Any
 
 import numpy as np
 
-from adaptive_audit.exercises import key
+from adaptive_audit.exercises import public as key
 from adaptive_audit.exercises.spec import Check, Params
+from adaptive_audit_instructor import discrimination
 
 __all__ = ["HIDDEN_CHECKS"]
 
@@ -140,14 +141,14 @@ HIDDEN_CHECKS: dict[int, tuple[Check, ...]] = {
 }
 
 
-# -- what the hidden checks must tell apart (see key.DISCRIMINATION) --------------------------
+# -- what the hidden checks must tell apart (see discrimination.DISCRIMINATION) ----------
 
 
 def _hidden_variants(number: int, values: Params) -> dict[str, dict[str, dict[str, Any]]]:
 
     import sympy
 
-    public = key.DISCRIMINATION[number](values)
+    public = discrimination.DISCRIMINATION[number](values)
     if number == 1:
         return {"closed_loop": {"mutants": public["control"]["mutants"],
                                 "alternatives": public["control"]["alternatives"]}}
@@ -156,7 +157,7 @@ def _hidden_variants(number: int, values: Params) -> dict[str, dict[str, dict[st
                                   "alternatives": public["radius_public"]["alternatives"]},
                 "best_epsilon_hidden": public["best_epsilon"]}
     if number == 3:
-        from adaptive_audit.exercises.reference_code import student_namespace
+        from adaptive_audit_instructor.reference_code import student_namespace
 
         student = student_namespace()
         return {"law_hidden": {"mutants": {**public["law"]["mutants"],
@@ -175,7 +176,7 @@ def _hidden_variants(number: int, values: Params) -> dict[str, dict[str, dict[st
     if number == 5:
         return {"sup_hidden": public["sup_public"]}
     if number == 6:
-        from adaptive_audit.exercises.reference_code import student_namespace
+        from adaptive_audit_instructor.reference_code import student_namespace
 
         student = student_namespace()
         return {"governor": {"mutants": {"no governor": student["governor_none"],
@@ -200,7 +201,7 @@ def _hidden_variants(number: int, values: Params) -> dict[str, dict[str, dict[st
                                "alternatives": {"numpy": lambda x: np.polyval(
                                    [-a / xbar**2, 0, a, 0], x)}}}
     if number == 9:
-        audits = key._p9_reference(values)
+        audits = discrimination._p9_reference(values)
         return {"matched": {"mutants": {"flipped": not audits["justified_matched"]},
                             "alternatives": {"numpy": np.bool_(audits["justified_matched"])}},
                 "hidden": {"mutants": {"flipped": not audits["justified_hidden"]},
@@ -208,5 +209,5 @@ def _hidden_variants(number: int, values: Params) -> dict[str, dict[str, dict[st
     return {}
 
 
-#: Problem number to ``variants(params)`` for its hidden checks, as key.DISCRIMINATION.
+#: Problem number to ``variants(params)`` for its hidden checks, as discrimination.DISCRIMINATION.
 HIDDEN_DISCRIMINATION = {n: (lambda v, n=n: _hidden_variants(n, v)) for n in range(1, 10)}

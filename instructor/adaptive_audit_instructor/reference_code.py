@@ -6,8 +6,8 @@ Problems 3, 5 and 6 ask for functions the student writes with numpy and scipy
 alternatives for those functions are therefore code a student could have typed: the
 source below, executed in a fresh namespace named ``__main__`` as a notebook cell is
 (:func:`student_namespace`), so the extraction's library watch sees exactly what it
-would see in a submission.  Instructor material: the grader's sandbox leaves this
-module out of the package a submission's kernel sees.
+would see in a submission.  Instructor material: not part of the package students
+install.
 """
 
 from __future__ import annotations
