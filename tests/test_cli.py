@@ -242,3 +242,16 @@ def test_grade_without_the_hidden_checks_is_a_one_line_error(tmp_path, capsys, m
     assert status == 2 and error.count("\n") == 1, error
     assert "grading needs the hidden checks" in error and "instructor" in error
     assert not (tmp_path / "out").exists()
+
+
+def test_a_missing_extra_is_a_one_line_error(tmp_path, capsys, monkeypatch):
+    """`assign` without the grading extra: which extra to install, exit 2, no traceback."""
+    for name in [m for m in sys.modules if m == "nbformat" or m.startswith("nbformat.")
+                 or m == "adaptive_audit.grading.assign"]:
+        monkeypatch.delitem(sys.modules, name)
+    monkeypatch.setitem(sys.modules, "nbformat", None)  # import nbformat now fails
+    status = main(["assign", "--out", str(tmp_path / "handout")])
+    error = capsys.readouterr().err
+    assert status == 2 and error.count("\n") == 1, error
+    assert 'pip install "adaptive-audit[grading]"' in error and "nbformat" in error
+    assert not (tmp_path / "handout").exists()

@@ -13,9 +13,9 @@
 #
 # The lesson gives its case study (the matched plant against the plant with a hidden
 # actuator) as programs in Python, C++, Java, MATLAB (with a Simulink diagram) and
-# Mathematica. This project carries ports of all of them in `src/ports/`. Here you
-# run them, compare each with the library's `solve_ivp` solution, and account for
-# every difference you see.
+# Mathematica. This project carries ports of all of them in
+# `src/adaptive_audit/ports/`. Here you run them, compare each with the library's
+# `solve_ivp` solution, and account for every difference you see.
 #
 # **You will** run the ports on this machine, overlay their trajectories, and measure
 # how far each one is from the library.

@@ -85,7 +85,7 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument("--fresh", action="store_true",
                      help="rerun every experiment even when cached results match")
     rep.add_argument("--templates", type=Path, metavar="DIR",
-                     help="template directory (default: the checkout's report/templates)")
+                     help="template directory (default: the package's own templates)")
     rep.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
 
     hand = commands.add_parser("assign", help="write the exercise notebooks, one variant per "

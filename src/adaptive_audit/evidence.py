@@ -119,19 +119,14 @@ def _finite(value: float | None) -> float | None:
 
 
 def code_fingerprint() -> str:
-    """SHA-256 over the library's and the ports' sources and the numerical versions."""
+    """SHA-256 over the package's files (the library, its templates and the ports'
+    sources, which are package data) and the numerical libraries' versions."""
     digest = hashlib.sha256()
-    package = Path(__file__).resolve().parent
-    from adaptive_audit.ports import ports_directory
-
-    roots = [package, ports_directory()]
-    for root in roots:
-        if not root.is_dir():
-            continue
-        for path in sorted(p for p in root.rglob("*") if p.is_file()
-                           and "__pycache__" not in p.parts):
-            digest.update(str(path.relative_to(root)).encode())
-            digest.update(path.read_bytes())
+    root = Path(__file__).resolve().parent
+    for path in sorted(p for p in root.rglob("*") if p.is_file()
+                       and "__pycache__" not in p.parts):
+        digest.update(str(path.relative_to(root)).encode())
+        digest.update(path.read_bytes())
     for name in _PACKAGES:
         digest.update(f"{name}={metadata.version(name)}".encode())
     return digest.hexdigest()

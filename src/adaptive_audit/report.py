@@ -1,7 +1,7 @@
 """The design-audit report: :class:`~adaptive_audit.evidence.Evidence` rendered to HTML and PDF.
 
 :func:`build_report` collects the evidence (or reuses the cache), renders the
-Jinja2 templates of ``report/templates/`` into one self-contained HTML file
+Jinja2 templates of ``adaptive_audit/templates/`` into one self-contained HTML file
 (styles inlined, figures as PNG and equations as SVG ``data:`` URIs, no network)
 and prints the same HTML to PDF with WeasyPrint.  Every file is rendered in memory
 first and then moved into place, so a failed build leaves the last good report as
@@ -28,7 +28,7 @@ from adaptive_audit.export import replace_files
 from adaptive_audit.report_settings import ReportSettings
 
 __all__ = ["FORMATS", "ReportError", "ReportBuild", "build_report", "render_html",
-           "render_pdf", "templates_directory", "lookup"]
+           "render_pdf", "templates_directory", "package_data", "lookup"]
 
 #: Output formats ``--format`` accepts, and the files each writes.
 FORMATS = {"html": ("html",), "pdf": ("pdf",), "both": ("html", "pdf")}
@@ -63,8 +63,23 @@ class ReportBuild:
 
 
 def templates_directory() -> Path:
-    """``report/templates`` of the checkout the package was installed from."""
-    return Path(__file__).resolve().parents[2] / "report" / "templates"
+    """The report's templates and stylesheet: package data (``adaptive_audit/templates``)."""
+    return package_data("templates")
+
+
+def package_data(name: str) -> Path:
+    """A folder of the installed package's data, as a file system path.
+
+    Found with :mod:`importlib.resources`, so it is wherever the package is installed
+    (a checkout, a wheel in any environment), never relative to a checkout.
+    """
+    from importlib.resources import files
+
+    folder = Path(str(files("adaptive_audit") / name))
+    if not folder.is_dir():
+        raise FileNotFoundError(f"the package's data folder {name!r} is missing from "
+                                f"{folder.parent}; reinstall adaptive-audit")
+    return folder
 
 
 def lookup(data: Any, path: str) -> Any:
@@ -203,14 +218,17 @@ def build_information(command: str | None = None) -> dict[str, str]:
     """Where this build comes from: git commit, command line, platform.
 
     The commit is read with ``git`` from the package's own directory when it is a
-    checkout (with ``+ local changes`` when the tree differs from it); an installed
-    wheel says so instead.
+    checkout that tracks this very file (with ``+ local changes`` when the tree
+    differs from it); an installed wheel says so instead, even when the environment
+    it is installed in sits inside some other repository.
     """
     import platform
     import subprocess
 
     here = Path(__file__).resolve().parent
     try:
+        subprocess.run(["git", "-C", str(here), "ls-files", "--error-unmatch",
+                        Path(__file__).name], check=True, capture_output=True, timeout=10)
         commit = subprocess.run(["git", "-C", str(here), "rev-parse", "HEAD"], check=True,
                                 capture_output=True, text=True, timeout=10).stdout.strip()
         dirty = subprocess.run(["git", "-C", str(here), "status", "--porcelain", "--", "."],
@@ -250,7 +268,7 @@ def render_html(evidence: Evidence, *, templates: str | Path | None = None,
 
 
 def render_template(name: str, *, templates: str | Path | None = None, **context: Any) -> str:
-    """Render template ``name`` of ``report/templates`` (report, feedback, summary).
+    """Render template ``name`` of the package's templates (report, feedback, summary).
 
     Raises
     ------

@@ -11,14 +11,18 @@ import nbformat
 from adaptive_audit.export import replace_files
 from adaptive_audit.grading.roster import Student, variant_parameters
 
-__all__ = ["EXERCISE_NOTEBOOKS", "assign", "lessons_directory", "set_parameters"]
+__all__ = ["EXERCISE_NOTEBOOKS", "assign", "handout_directory", "set_parameters"]
 
-#: The student notebooks of the exercise set, in ``lessons/``.
+#: The student notebooks of the exercise set (``lessons/`` of the checkout, which the
+#: package carries as data in ``exercises/handout/``).
 EXERCISE_NOTEBOOKS = ("11_problems", "12_more_problems")
 
 
-def lessons_directory() -> Path:
-    return Path(__file__).resolve().parents[3] / "lessons"
+def handout_directory() -> Path:
+    """The exercise notebooks as the package carries them (package data)."""
+    from adaptive_audit.report import package_data
+
+    return package_data("exercises/handout")
 
 
 def set_parameters(notebook: nbformat.NotebookNode, variant: dict[int, dict[str, float]]
@@ -54,7 +58,7 @@ def assign(out: str | Path, students: tuple[Student, ...] | None = None) -> list
     written together at the end, so a failure leaves ``out`` as it was.
     """
     folder = Path(out)
-    sources = {name: nbformat.read(lessons_directory() / f"{name}.ipynb", as_version=4)
+    sources = {name: nbformat.read(handout_directory() / f"{name}.ipynb", as_version=4)
                for name in EXERCISE_NOTEBOOKS}
     files: dict[Path, bytes] = {}
     record = []

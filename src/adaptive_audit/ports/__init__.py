@@ -1,6 +1,7 @@
 """Run the C++, Java, MATLAB/Octave and Wolfram Language ports and compare them (Sections 12-16).
 
-Each port is a program in ``src/ports/`` that integrates the lesson's two plants
+Each port is a program in this package's folders (``cpp/``, ``java/``,
+``matlab/``, ``wolfram/``) that integrates the lesson's two plants
 and writes the case-study CSV (:data:`adaptive_audit.export.CASE_STUDY_COLUMNS`).
 :func:`compare_ports` finds each toolchain, builds and runs each port in a scratch
 directory under a time limit, checks its CSV, and compares it with the library
@@ -63,8 +64,10 @@ _STDERR_TAIL = 2000
 
 
 def ports_directory() -> Path:
-    """The ``src/ports`` folder beside the package."""
-    return Path(__file__).resolve().parent.parent / "ports"
+    """The ports' sources: package data (``adaptive_audit/ports/<language>/``)."""
+    from adaptive_audit.report import package_data
+
+    return package_data("ports")
 
 
 @dataclass(frozen=True)
