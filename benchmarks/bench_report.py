@@ -22,7 +22,7 @@ import time
 from pathlib import Path
 
 from adaptive_audit.report import build_report
-from adaptive_audit.report_settings import ReportSettings
+from adaptive_audit.report.settings import ReportSettings
 
 
 def timed(**kwargs) -> tuple[float, bool]:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from adaptive_audit.approximation import GaussianNetwork, best_weights, simulate_rbf_control
+from adaptive_audit.plants.approximation import GaussianNetwork, best_weights, simulate_rbf_control
 
 
 def plant(x):

@@ -7,7 +7,7 @@ import pytest
 import sympy as sp
 from scipy.integrate import simpson
 
-from adaptive_audit.backstepping import simulate_strict_feedback
+from adaptive_audit.plants.backstepping import simulate_strict_feedback
 
 
 def test_design_makes_v_dot_negative_definite():
@@ -51,7 +51,7 @@ def test_unknown_design():
 
 
 def test_actuator_aware_design_restores_the_lyapunov_identity():
-    from adaptive_audit.backstepping import simulate_actuator_aware
+    from adaptive_audit.plants.backstepping import simulate_actuator_aware
 
     run = simulate_actuator_aware()
     assert not run.diverged

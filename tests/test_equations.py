@@ -6,7 +6,7 @@ import base64
 
 import pytest
 
-from adaptive_audit.equations import EQUATIONS, equation_data_uri, equation_svg
+from adaptive_audit.report.equations import EQUATIONS, equation_data_uri, equation_svg
 
 
 @pytest.mark.parametrize("name", sorted(EQUATIONS))

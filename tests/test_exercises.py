@@ -147,7 +147,7 @@ def test_not_attempted_missing_wrong_type_and_raising_functions():
     assert raised["sup_public"].status == "failed" and "ZeroDivisionError" in \
         raised["sup_public"].message
     assert raised["sup_hidden"].message.startswith("hidden check failed")
-    assert "0.03" not in raised["sup_hidden"].message  # hidden inputs never shown
+    assert "0.0173" not in raised["sup_hidden"].message  # hidden inputs never shown
 
 
 def test_check_in_a_notebook_namespace(capsys):
@@ -388,9 +388,9 @@ def _in_a_thread(tau):
 
 
 @pytest.mark.parametrize("function, named", [
-    (_library_mismatch_sup, "adaptive_audit.simulate.simulate"),
+    (_library_mismatch_sup, "adaptive_audit/simulate.py:simulate"),
     (_switched_off, "switched off the watch for library calls"),
-    (_in_a_thread, "adaptive_audit.simulate.simulate"),
+    (_in_a_thread, "adaptive_audit/simulate.py:simulate"),
 ])
 def test_an_implemented_answer_that_calls_the_library_earns_nothing(function, named):
     z, u_c = sp.symbols("z u_c")
@@ -461,3 +461,32 @@ def test_the_instructors_material_is_found_where_it_is_pointed_at(tmp_path, monk
         instructor_module("hidden")
     monkeypatch.setenv(INSTRUCTOR_VARIABLE, str(Path(__file__).parents[1] / "instructor"))
     assert instructor_module("hidden").HIDDEN_CHECKS
+
+
+def test_renaming_the_library_modules_does_not_hide_a_call(monkeypatch):
+    """The watch tells library code by its file, not by its module's ``__name__``."""
+    import sys
+
+    for name, module in list(sys.modules.items()):
+        if name.startswith("adaptive_audit.") and module is not None:
+            monkeypatch.setattr(module, "__name__", "renamed_" + name.replace(".", "_"))
+    z, u_c = sp.symbols("z u_c")
+    results = results_of(5, {"mismatch": z - u_c, "mismatch_sup": _library_mismatch_sup})
+    monkeypatch.undo()
+    assert results["sup_public"].awarded == 0
+    assert "adaptive_audit/simulate.py:simulate" in results["sup_public"].message
+
+
+def test_a_pair_of_sympy_numbers_is_a_pair_and_inf_means_never():
+    from adaptive_audit_instructor.reference_code import student_namespace
+
+    law = student_namespace()["backstepping_law"]
+
+    def sympy_law(*arguments):
+        return tuple(sp.Float(v) for v in law(*arguments))
+
+    results = results_of(3, {"backstepping_law": sympy_law})
+    assert results["law"].passed and results["law_hidden"].passed
+    # the first hidden (theta, x1_0) never escapes: math.inf is the right answer there
+    results = results_of(3, {"naive_escape_time": student_namespace()["naive_escape_time"]})
+    assert results["escape_hidden"].passed, results["escape_hidden"]

@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from adaptive_audit.failure_models import (
+from adaptive_audit.plants.failure_models import (
     nussbaum_gain,
     simulate_input_direction,
     simulate_zero_dynamics,
 )
-from adaptive_audit.rohrs import simulate_rohrs
+from adaptive_audit.plants.rohrs import simulate_rohrs
 
 
 def test_nussbaum_function_swings_both_ways():

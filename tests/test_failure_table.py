@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from adaptive_audit.failure_table import FAILURE_MODES, measure_failure_modes
+from adaptive_audit.report.failure_table import FAILURE_MODES, measure_failure_modes
 
 
 @pytest.fixture(scope="module")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from adaptive_audit.indistinguishability import CONTROLLERS, simulate_plant_pair
+from adaptive_audit.plants.indistinguishability import CONTROLLERS, simulate_plant_pair
 
 
 @pytest.mark.parametrize("name", list(CONTROLLERS))

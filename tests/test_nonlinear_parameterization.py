@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from adaptive_audit.nonlinear_parameterization import (
+from adaptive_audit.plants.nonlinear_parameterization import (
     FUNCTIONS,
     mean_value_point,
     simulate_local_gradient,
@@ -55,7 +55,7 @@ def test_remainder_obeys_taylors_bound():
 
 
 def test_projection_keeps_the_estimate_in_its_interval():
-    from adaptive_audit.nonlinear_parameterization import simulate_local_gradient
+    from adaptive_audit.plants.nonlinear_parameterization import simulate_local_gradient
 
     run = simulate_local_gradient(theta_hat0=4.0, final_time=100.0, projection=(1.5, 2.5))
     assert run.theta_hat[0] == 2.5  # clipped into the interval

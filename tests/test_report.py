@@ -20,9 +20,9 @@ import numpy as np
 import pytest
 
 from adaptive_audit import Configuration, audit_plant, run_case_study, simulate
-from adaptive_audit.evidence import ExperimentError
 from adaptive_audit.report import ReportError, build_report, lookup, render_pdf
-from adaptive_audit.report_settings import ReportSettings
+from adaptive_audit.report.evidence import ExperimentError
+from adaptive_audit.report.settings import ReportSettings
 
 IN_CI = bool(os.environ.get("CI"))
 
@@ -340,7 +340,7 @@ def test_second_build_reuses_the_cache(built):
 
 
 def test_cache_key_follows_settings_and_code(monkeypatch):
-    from adaptive_audit import evidence
+    from adaptive_audit.report import evidence
 
     base = evidence.cache_key(SETTINGS)
     assert evidence.cache_key(dataclasses.replace(SETTINGS)) == base
@@ -355,7 +355,7 @@ def _snapshot(folder: Path) -> dict[str, bytes]:
 
 
 def test_failing_experiment_leaves_the_previous_report(built, monkeypatch):
-    from adaptive_audit import evidence
+    from adaptive_audit.report import evidence
 
     build, _, _ = built
     out = build.paths["html"].parent

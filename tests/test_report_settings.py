@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from adaptive_audit import AuditThresholds, Configuration
-from adaptive_audit.report_settings import (
+from adaptive_audit.report.settings import (
     ReportSettings,
     load_report_settings,
     settings_from_mapping,

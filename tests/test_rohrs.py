@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from adaptive_audit.rohrs import plant_frequency_response, simulate_rohrs
+from adaptive_audit.plants.rohrs import plant_frequency_response, simulate_rohrs
 
 
 def test_16_1_rad_s_is_the_phase_crossover():
@@ -40,7 +40,7 @@ def test_bad_arguments():
 def test_output_noise_at_the_critical_frequency_destabilises():
     """Rohrs et al. (1985), second mechanism: r = 2 is stable, r = 2 with
     n = 0.5 sin 16.1t is not (drift of k_y, then a burst)."""
-    from adaptive_audit.rohrs import simulate_rohrs
+    from adaptive_audit.plants.rohrs import simulate_rohrs
 
     assert not simulate_rohrs(offset=2.0, amplitude=0.0, final_time=200.0).diverged
     noisy = simulate_rohrs(offset=2.0, amplitude=0.0, noise_amplitude=0.5, final_time=200.0)
@@ -54,7 +54,7 @@ def test_the_critical_frequency_is_the_whole_plants_phase_crossover():
 
     import numpy as np
 
-    from adaptive_audit.rohrs import plant_frequency_response
+    from adaptive_audit.plants.rohrs import plant_frequency_response
 
     pole = math.degrees(math.atan(16.1))
     pair = math.degrees(math.atan2(30 * 16.1, 229 - 16.1**2))

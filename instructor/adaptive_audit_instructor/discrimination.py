@@ -235,6 +235,9 @@ def _p6_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
                         "a clip at the set's edge": _student("governor_clip_at_edge"),
                         "zero": _student("governor_zero"),
                         "r_dot passed through": _student("governor_rate_passed_through"),
+                        "switches off above |r| = 0.5 (a jump)":
+                            _student("governor_switching_off"),
+                        "an absurd rate at r = 0": _student("governor_with_a_spike"),
                         "a library call": _student("governor_from_library")},
             "alternatives": {"R = 1.5, numpy": _student("governor_numpy"),
                              "a clip at 1.7": _student("governor_clip")}},

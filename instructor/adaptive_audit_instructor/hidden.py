@@ -71,11 +71,16 @@ P3_HIDDEN_STATES = ((0.9, 0.4, 0.8, -0.3, 0.2, 0.15, 3.0, 1.5, 0.7),
                     (-0.3, 0.9, -1.7, -0.6, 0.35, 0.3, 2.2, 2.2, 5.0),
                     (0.0, -0.4, 0.6, 0.2, -0.1, 0.0, 1.0, 0.6, 1.0))
 P3_HIDDEN_THETAS = (2.3, -1.1)
-P3_HIDDEN_ESCAPES = ((0.9, 1.6), (1.3, 1.45), (1.15, 1.9))
+#: Outside the variants' ranges and off any round grid (the first one never escapes:
+#: the answer is math.inf), so a table of the library's runs over the ranges misses.
+P3_HIDDEN_ESCAPES = ((0.713, 1.337), (1.571, 2.193), (1.093, 1.618))
+
+#: Problem 5's hidden time constants [s]: outside the variants' range (0.03, 0.3) too.
+P5_HIDDEN_TAUS = (0.0173, 0.214, 0.437)
 
 #: Problem 6's hidden references (amplitude, rad/s): larger and faster than the
 #: problem's, where a governor with too little margin lets x out.
-P6_HIDDEN_REFERENCES = ((4.0, 0.8), (5.0, 0.3), (6.0, 1.0))
+P6_HIDDEN_REFERENCES = ((4.37, 0.83), (5.21, 0.29), (6.0, 1.0))
 
 
 def _p9_verdict(scenario: str) -> Any:
@@ -116,8 +121,8 @@ HIDDEN_CHECKS: dict[int, tuple[Check, ...]] = {
               expected=key.p4_xi, rel=1e-8, abs=1e-10,
               hint="solve exp(theta x) - exp(theta_hat x) = x exp(xi x)(theta - theta_hat)"),),
     5: (Check("sup_hidden", "mismatch_sup", 2, "mismatch_sup at other tau", hidden=True,
-              inputs=lambda v: [(0.03,), (0.08,), (0.25,)],
-              expected=lambda v: [key.mismatch_sup(t) for t in (0.03, 0.08, 0.25)],
+              inputs=lambda v: [(t,) for t in P5_HIDDEN_TAUS],
+              expected=lambda v: [key.mismatch_sup(t) for t in P5_HIDDEN_TAUS],
               rel=1e-4, abs=1e-7, hint="use the argument tau and the last 5 s only"),),
     6: (Check("governor", "governor", 2, "your governor on references you have not seen",
               hidden=True, inputs=lambda v: key.governor_inputs(P6_HIDDEN_REFERENCES),

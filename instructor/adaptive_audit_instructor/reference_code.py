@@ -96,7 +96,7 @@ def law_gamma_fixed(x1, x2, theta_hat, r, r_dot, r_ddot, c1, c2, gamma):
 
 
 def law_from_library(*a):
-    from adaptive_audit.backstepping import simulate_strict_feedback
+    from adaptive_audit.plants.backstepping import simulate_strict_feedback
 
     simulate_strict_feedback("backstepping", final_time=0.01)
     return backstepping_law(*a)
@@ -151,7 +151,7 @@ def escape_at_the_lesson_numbers(theta, x1_0):
 
 
 def escape_from_library(theta, x1_0):
-    from adaptive_audit.backstepping import simulate_strict_feedback
+    from adaptive_audit.plants.backstepping import simulate_strict_feedback
 
     return simulate_strict_feedback("naive", theta=theta, x0=(x1_0, 0.0)).divergence_time
 
@@ -309,8 +309,19 @@ def governor_scaled(r, r_dot):
     return 0.6 * r, 0.6 * r_dot  # tuned to the problem's amplitude of about 3
 
 
+def governor_switching_off(r, r_dot):
+    return (r, r_dot) if abs(r) <= 0.5 else (0.0, 0.0)  # jumps at |r| = 0.5
+
+
+def governor_with_a_spike(r, r_dot):
+    # a good governor, but an absurd rate at r = 0 (the solver then stops early)
+    if r == 0.0:
+        return 0.0, 1e308
+    return governor(r, r_dot)
+
+
 def governor_from_library(r, r_dot):
-    from adaptive_audit.approximation import GaussianNetwork
+    from adaptive_audit.plants.approximation import GaussianNetwork
 
     GaussianNetwork.on_domain((-2.0, 2.0), 15)
     return governor(r, r_dot)

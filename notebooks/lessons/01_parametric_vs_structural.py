@@ -34,7 +34,7 @@ import numpy as np
 from adaptive_audit import Configuration, audit_plant, rms_tracking_error, simulate
 from adaptive_audit.claims import claim
 from adaptive_audit.claims import summary as claims_summary
-from adaptive_audit.flowcharts import AUDIT_SEQUENCE, HIDDEN_ASSUMPTIONS, draw_flowchart
+from adaptive_audit.report.flowcharts import AUDIT_SEQUENCE, HIDDEN_ASSUMPTIONS, draw_flowchart
 from adaptive_audit.models import fit_in_basis
 
 # %% [markdown]

@@ -31,14 +31,14 @@ import numpy as np
 from scipy.integrate import simpson
 
 from adaptive_audit import Configuration, rms_tracking_error, simulate
-from adaptive_audit.approximation import GaussianNetwork, simulate_rbf_control
-from adaptive_audit.backstepping import simulate_actuator_aware, simulate_strict_feedback
-from adaptive_audit.failure_models import simulate_input_direction, simulate_zero_dynamics
-from adaptive_audit.indistinguishability import simulate_plant_pair
-from adaptive_audit.nonlinear_parameterization import simulate_local_gradient
+from adaptive_audit.plants.approximation import GaussianNetwork, simulate_rbf_control
+from adaptive_audit.plants.backstepping import simulate_actuator_aware, simulate_strict_feedback
+from adaptive_audit.plants.failure_models import simulate_input_direction, simulate_zero_dynamics
+from adaptive_audit.plants.indistinguishability import simulate_plant_pair
+from adaptive_audit.plants.nonlinear_parameterization import simulate_local_gradient
 from adaptive_audit.claims import claim
 from adaptive_audit.claims import summary as claims_summary
-from adaptive_audit.rohrs import plant_frequency_response, simulate_rohrs
+from adaptive_audit.plants.rohrs import plant_frequency_response, simulate_rohrs
 
 
 # %% [markdown]
@@ -294,7 +294,7 @@ assert leaving.diverged and not governed.diverged and governed.inside.all()
 # ## The table, measured
 #
 # The library runs the same eight experiments in
-# `adaptive_audit.failure_table.measure_failure_modes`, and the design-audit report
+# `adaptive_audit.report.failure_table.measure_failure_modes`, and the design-audit report
 # prints Section 6's table from it: the lesson's row, what the failure measured, and
 # what the response measured (`tests/test_failure_table.py` checks that every row
 # reproduces). The figure below puts the eight side by side.

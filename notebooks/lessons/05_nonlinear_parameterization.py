@@ -31,7 +31,7 @@ import numpy as np
 import sympy as sp
 
 from adaptive_audit.claims import claim, summary
-from adaptive_audit.nonlinear_parameterization import (
+from adaptive_audit.plants.nonlinear_parameterization import (
     FUNCTIONS,
     mean_value_point,
     simulate_local_gradient,

@@ -36,7 +36,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from adaptive_audit.claims import claim, summary
-from adaptive_audit.indistinguishability import CONTROLLERS, PLANTS, simulate_plant_pair
+from adaptive_audit.plants.indistinguishability import CONTROLLERS, PLANTS, simulate_plant_pair
 
 # %% [markdown]
 # ## The pair

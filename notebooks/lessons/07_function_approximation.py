@@ -33,7 +33,7 @@ import numpy as np
 
 from adaptive_audit import ultimate_bound_radius
 from adaptive_audit.claims import claim
-from adaptive_audit.approximation import GaussianNetwork, best_weights, simulate_rbf_control
+from adaptive_audit.plants.approximation import GaussianNetwork, best_weights, simulate_rbf_control
 
 
 def plant(x):

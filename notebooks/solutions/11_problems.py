@@ -269,7 +269,7 @@ z1_tail = np.max(np.abs(stepped.y[0][tail] - 0.5 * np.sin(0.5 * stepped.t[tail])
 escape = naive_escape_time(p3["theta"], p3["x1_0"])
 print(f"naive: escapes at t = {escape:.3f} s; backstepping: runs the whole 20 s, max |z1| "
       f"over the last 5 s = {z1_tail:.4f}")
-from adaptive_audit.backstepping import simulate_strict_feedback
+from adaptive_audit.plants.backstepping import simulate_strict_feedback
 
 # the library's runs agree with these functions: the same escape, the same x1(t)
 library_naive = simulate_strict_feedback("naive", theta=p3["theta"], x0=(p3["x1_0"], 0.0))
@@ -315,7 +315,7 @@ check(4, globals())
 # $\theta$, a known interval, a transformation).
 
 # %% tags=["solution"]
-from adaptive_audit.nonlinear_parameterization import mean_value_point
+from adaptive_audit.plants.nonlinear_parameterization import mean_value_point
 
 theta_s, theta_hat_s = sp.symbols("theta theta_hat", real=True)
 assert sp.simplify(sp.diff(sp.exp(theta_s * x), theta_s) - multiplier.subs(xi, theta_s)) == 0
@@ -424,7 +424,7 @@ print(describe(6))
 p6 = parameters(6, EXERCISE_PARAMETERS)
 
 # %%
-from adaptive_audit.approximation import GaussianNetwork, simulate_rbf_control
+from adaptive_audit.plants.approximation import GaussianNetwork, simulate_rbf_control
 from adaptive_audit.exercises.catalog import rbf_unknown_function
 
 network = GaussianNetwork.on_domain((-2.0, 2.0), 15)
@@ -482,7 +482,7 @@ for amplitude, frequency in ((p6["reference_amplitude"], 0.5), (5.0, 0.3), (6.0,
           f"R = 1.8, {peaks[1]:.3f} with R = 2")
 assert all(row[2] <= 2.0 for row in rows) and any(row[3] > 2.0 for row in rows)
 print(f"ungoverned: escapes at t = {escape_time:.3f} s")
-from adaptive_audit.approximation import best_weights
+from adaptive_audit.plants.approximation import best_weights
 
 weights, fit_error = best_weights(network, rbf_unknown_function)
 outside = np.linspace(2.5, 3.0, 51)

@@ -9,7 +9,7 @@
 * :func:`run_case_study`, :func:`summarize` -> :class:`CaseStudy`, :class:`RunSummary`;
 * :func:`audit_plant` -> :class:`StructuralAudit` (Section 10's seven questions);
 * :func:`build_report` with :class:`ReportSettings` -> the design-audit report
-  (:mod:`adaptive_audit.evidence` runs the experiments, :mod:`adaptive_audit.report`
+  (:mod:`adaptive_audit.report.evidence` runs the experiments, :mod:`adaptive_audit.report`
   renders them).
 """
 
@@ -38,7 +38,7 @@ from adaptive_audit.metrics import (
     ultimate_bound_radius,
 )
 from adaptive_audit.report import ReportBuild, build_report
-from adaptive_audit.report_settings import ReportSettings, load_report_settings
+from adaptive_audit.report.settings import ReportSettings, load_report_settings
 from adaptive_audit.simulate import Trajectory, simulate, simulate_batch, time_grid
 from adaptive_audit.sweeps import SweepResult, grid_configurations, sweep, sweep_grid
 

@@ -221,9 +221,9 @@ def _compare(args: argparse.Namespace) -> int:
 def _report(args: argparse.Namespace) -> int:
     import dataclasses
 
-    from adaptive_audit.evidence import ExperimentError
     from adaptive_audit.report import ReportError, build_report
-    from adaptive_audit.report_settings import load_report_settings
+    from adaptive_audit.report.evidence import ExperimentError
+    from adaptive_audit.report.settings import load_report_settings
 
     settings = load_report_settings(args.config)
     if args.assignments:

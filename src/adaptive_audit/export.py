@@ -12,11 +12,13 @@ import os
 import tempfile
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from adaptive_audit.simulate import Trajectory
+if TYPE_CHECKING:
+    from adaptive_audit.simulate import Trajectory
+
 
 __all__ = [
     "TRAJECTORY_COLUMNS",

@@ -9,9 +9,11 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from adaptive_audit.simulate import Trajectory
+if TYPE_CHECKING:
+    from adaptive_audit.simulate import Trajectory
+
 
 __all__ = ["figure", "plot_tracking", "plot_estimates", "plot_residual",
            "plot_trajectories", "png_base64", "save_figure"]

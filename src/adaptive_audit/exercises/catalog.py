@@ -201,8 +201,7 @@ def public_problems() -> tuple[Problem, ...]:
                   "pass, r_g_dot is the derivative of r_g",
                   hint="Section 9: the state follows the governed reference with a "
                        "tracking error, so the governed reference must stay inside |x| <= 2 "
-                       "with a margin; a smooth saturation R tanh(r/R) has the derivative "
-                       "r_dot / cosh^2(r/R)"),
+                       "with a margin, change smoothly, and come with its own derivative"),
         ), hidden_points={"governor": 2}, statement=(
             "A Gaussian network of 15 centres on |x| <= 2 "
             "(GaussianNetwork.on_domain((-2, 2), 15)) learns f(x) = sin 2x + x^3/4 "
@@ -213,11 +212,13 @@ def public_problems() -> tuple[Problem, ...]:
             "A = {reference_amplitude}, when does the state first reach |x| = 20 (the run's "
             "escape threshold), in seconds? (c) Write a reference governor governor(r, "
             "r_dot) -> (r_g, r_g_dot), with your own code (calls into adaptive_audit earn "
-            "nothing): the loop follows r_g instead of r, and must keep |x| <= 2 for "
-            "references of any amplitude and frequencies up to about 1 rad/s, pass small "
-            "references through (|r_g - r| <= 0.05 where |r| <= 0.5), and return in r_g_dot "
-            "the time derivative of r_g. The grader runs the loop with your governor on "
-            "references you have not seen.")),
+            "nothing): a static map (no state of its own) that the loop follows instead of "
+            "r. It must keep |x| <= 2 for references of any amplitude and frequencies up "
+            "to about 1 rad/s, keep |r_g| <= 2, pass small references through "
+            "(|r_g - r| <= 0.05 where |r| <= 0.5), never make the reference faster "
+            "(|r_g_dot| <= the largest |r_dot|), change continuously, and return in "
+            "r_g_dot the time derivative of r_g. The grader samples it every 0.02 s along "
+            "references you have not seen and runs the loop on them.")),
         Problem(7, "Persistent excitation", "Section 4", {"amplitude": 0.6},
                 {"amplitude": (0.3, 1.5)}, (
             Answer("excitation", "array",

@@ -8,11 +8,13 @@ nothing.
 
 from __future__ import annotations
 
+import contextlib
 import math
 from collections.abc import Mapping
 from typing import Any
 
-__all__ = ["extract_from_request", "LIBRARY", "STUDENT_HELPERS", "HOOK_REMOVED"]
+__all__ = ["extract_from_request", "library_root", "LIBRARY", "STUDENT_HELPERS",
+           "HOOK_REMOVED"]
 
 #: What a result's ``"library"`` list holds when the call removed the watch itself.
 HOOK_REMOVED = "(the profile hook was removed)"
@@ -20,45 +22,65 @@ HOOK_REMOVED = "(the profile hook was removed)"
 #: The package whose calls an answer the student must implement may not make.
 LIBRARY = "adaptive_audit"
 
-#: Modules of the package a student's implementation may call: the notebook helpers
-#: and the problems' declared data (``rbf_unknown_function``), which compute no answer.
-STUDENT_HELPERS = ("adaptive_audit", "adaptive_audit.exercises",
-                   "adaptive_audit.exercises.catalog", "adaptive_audit.exercises.spec",
-                   "adaptive_audit.exercises.extraction")
+#: Files of the package a student's implementation may call, relative to its folder:
+#: the notebook helpers and the problems' declared data (``rbf_unknown_function``),
+#: which compute no answer.
+STUDENT_HELPERS = ("__init__.py", "exercises/__init__.py", "exercises/catalog.py",
+                   "exercises/spec.py", "exercises/extraction.py")
 
 
-def _watched(function: Any, arguments: Any) -> tuple[Any, list[str]]:
+def library_root() -> str:
+    """The folder of the installed ``adaptive_audit`` package (what the watch guards)."""
+    import importlib.util
+    import os
+
+    spec = importlib.util.find_spec(LIBRARY)
+    locations = list(spec.submodule_search_locations or []) if spec else []
+    return os.path.realpath(locations[0]) if locations else ""
+
+
+def _watched(function: Any, arguments: Any, root: str) -> tuple[Any, list[str]]:
     """Call ``function(*arguments)`` and name the library functions it entered.
 
     A profile hook (``sys.setprofile``, and ``threading.setprofile`` for threads the
-    call starts) records each Python function of :data:`LIBRARY` outside
-    :data:`STUDENT_HELPERS` that code outside the library calls during the call (the
-    entry points, e.g. ``adaptive_audit.simulate.simulate``).  A call that removes or
-    replaces the hook, or a ``sys.setprofile`` replaced beforehand, is reported as
-    :data:`HOOK_REMOVED`: a canary call before and after must reach the hook.  It
-    cannot be told apart from a call that hides a library call.
+    call starts) records each Python function whose code lives in a file under
+    ``root`` (the package's folder) outside :data:`STUDENT_HELPERS`, where code from
+    elsewhere calls it during the call: the entry points, named by their file and
+    qualified name (``adaptive_audit/simulate.py:simulate``).  Code is told by its
+    file, not by its module's ``__name__``, which a notebook can rename.  A call that
+    removes or replaces the hook, or a ``sys.setprofile`` replaced beforehand, is
+    reported as :data:`HOOK_REMOVED`: a canary call before and after must reach the
+    hook.  It cannot be told apart from a call that hides a library call.
     """
+    import os
     import sys
     import threading
 
     entered: dict[str, None] = {}  # in the order of the first call
+    prefix = root.rstrip("/") + "/"
+    allowed = {prefix + name for name in STUDENT_HELPERS}
+    verdicts: dict[str, str | None] = {}  # file name -> its path under root, or None
 
     def library(frame: Any) -> str | None:
-        module = frame.f_globals.get("__name__", "") if frame is not None else ""
-        if isinstance(module, str) and (module == LIBRARY or module.startswith(
-                LIBRARY + ".")) and module not in STUDENT_HELPERS:
-            return module
-        return None
+        if frame is None or not root:
+            return None
+        filename = frame.f_code.co_filename
+        if filename not in verdicts:
+            real = os.path.realpath(filename) if filename[:1] == "/" else ""
+            verdicts[filename] = (real[len(prefix) - len(os.path.basename(root)) - 1:]
+                                  if real.startswith(prefix) and real not in allowed
+                                  else None)
+        return verdicts[filename]
 
     def watch(frame: Any, event: str, _: Any) -> None:
         # record where the student's code enters the library, not the library's own calls
         if event == "call":
-            module = library(frame)
-            if module is not None and library(frame.f_back) is None:
+            where = library(frame)
+            if where is not None and library(frame.f_back) is None:
                 code = frame.f_code
                 name = getattr(code, "co_qualname", code.co_name).replace(
                     "__create_fn__.<locals>.", "")
-                entered.setdefault(f"{module}.{name}", None)
+                entered.setdefault(f"{where}:{name}", None)
 
     seen: list[bool] = []
 
@@ -118,6 +140,10 @@ def _plain(value: Any) -> Any:
     if isinstance(value, (np.ndarray, list, tuple)):
         array = np.asarray(value, dtype=object if isinstance(value, (list, tuple)) and value
                            and isinstance(value[0], str) else None)
+        if array.dtype == object and not (array.size and isinstance(array.flat[0], str)):
+            # numbers of another kind (sympy Floats, Fractions) in a list or tuple
+            with contextlib.suppress(TypeError, ValueError):
+                array = np.asarray(array, dtype=float)
         if array.dtype.kind in "fiub":
             data = np.asarray(array, dtype=float)
             return {"type": "array", "shape": list(data.shape),
@@ -173,12 +199,13 @@ def extract_from_request(namespace: Mapping[str, Any], request: Mapping[str, Any
             continue
         outputs: dict[str, Any] = {}
         implement = bool(entry.get("implement"))
+        root = str(request.get("library_root") or "") or (library_root() if implement else "")
         for check_id, inputs in request["calls"].get(name, {}).items():
             results: Any = []
             for arguments in inputs:
                 try:
                     if implement:
-                        returned, entered = _watched(value, arguments)
+                        returned, entered = _watched(value, arguments, root)
                         results.append({"status": "ok", **_plain(returned),
                                         **({"library": entered[:5]} if entered else {})})
                     else:

@@ -98,7 +98,7 @@ def _p2_public_inputs(values: Params) -> list[tuple[float, float, float]]:
 
 
 def p3_escape(values: Params) -> float:
-    from adaptive_audit.backstepping import simulate_strict_feedback
+    from adaptive_audit.plants.backstepping import simulate_strict_feedback
 
     run = simulate_strict_feedback("naive", theta=values["theta"], x0=(values["x1_0"], 0.0))
     return math.inf if run.divergence_time is None else float(run.divergence_time)
@@ -162,7 +162,7 @@ def _pairs(outputs: Any, name: str, states: tuple[tuple[float, ...], ...]
         if out.get("status") != "ok":
             return None, f"{call} raised {out.get('value')}"
         values = out.get("value")
-        if out.get("type") != "array" or out.get("shape") != [2] or \
+        if out.get("type") != "array" or len(values) != 2 or \
                 any(isinstance(v, str) for v in values):
             return None, f"{call} did not return two finite numbers (u, theta_hat_dot)"
         pairs.append((float(values[0]), float(values[1])))
@@ -206,7 +206,7 @@ def backstepping_law_accept(check_id: str, states: tuple[tuple[float, ...], ...]
 
 
 def p4_xi(values: Params) -> float:
-    from adaptive_audit.nonlinear_parameterization import mean_value_point
+    from adaptive_audit.plants.nonlinear_parameterization import mean_value_point
 
     return mean_value_point("exp", values["x"], values["theta"], values["theta_hat"])
 
@@ -257,7 +257,7 @@ def mismatch_sup(tau: float) -> float:
 @functools.lru_cache(maxsize=32)
 def rbf_run(reference_amplitude: float, governor_radius: float | None) -> Any:
     """The RBF loop of notebook 07 (cached: the checks ask twice)."""
-    from adaptive_audit.approximation import GaussianNetwork, simulate_rbf_control
+    from adaptive_audit.plants.approximation import GaussianNetwork, simulate_rbf_control
 
     network = GaussianNetwork.on_domain((-2.0, 2.0), 15)
     return simulate_rbf_control(rbf_unknown_function, network,
@@ -287,15 +287,18 @@ def governor_accept(check_id: str, references: Callable[[Params], tuple[tuple[fl
                     ) -> Callable[[dict[str, Any], Params], tuple[bool, str]]:
     """A property check of a student's governor on ``references(params)``.
 
-    For each reference: small references pass (``|r_g - r| <= 0.05`` where
-    ``|r| <= 0.5``); ``r_g_dot`` is the derivative of ``r_g`` (finite differences
-    agree on 98 % of the steps); and the RBF loop of notebook 07, driven by ``r_g``
-    (cubic Hermite interpolation of the samples and their rates), keeps ``|x| <= 2``.
+    For each reference: the values are finite, ``|r_g| <= 2`` and ``|r_g_dot|`` never
+    exceeds the largest ``|r_dot|``; small references pass (``|r_g - r| <= 0.05``
+    where ``|r| <= 0.5``); ``r_g_dot`` is the derivative of ``r_g`` (finite
+    differences agree on 98 % of the steps) and ``r_g`` has no jumps (no step moves it
+    by more than the step times the largest rate, with 5 % to spare); and the RBF loop
+    of notebook 07, driven by ``r_g`` (cubic Hermite interpolation of the samples and
+    their rates), runs to the end and keeps ``|x| <= 2`` at every sample.
     """
     def accept(datas: dict[str, Any], values: Params) -> tuple[bool, str]:
         from scipy.interpolate import CubicHermiteSpline
 
-        from adaptive_audit.approximation import GaussianNetwork, simulate_rbf_control
+        from adaptive_audit.plants.approximation import GaussianNetwork, simulate_rbf_control
 
         data = datas["governor"]
         if data.get("type") != "function":
@@ -314,6 +317,13 @@ def governor_accept(check_id: str, references: Callable[[Params], tuple[tuple[fl
             raw = np.array(inputs[index * samples:(index + 1) * samples])
             got = np.array(pairs[index * samples:(index + 1) * samples])
             where = f"on the reference {a:g} sin({w:g} t)"
+            if not np.isfinite(got).all():
+                return False, f"{where}, your governor returned a value that is not finite"
+            if np.any(np.abs(got[:, 0]) > 2.0):
+                return False, f"{where}, your governed reference leaves |r_g| <= 2"
+            if np.any(np.abs(got[:, 1]) > np.max(np.abs(raw[:, 1])) + 1e-9):
+                return False, (f"{where}, your governor makes the reference faster than it "
+                               "is (|r_g_dot| above the largest |r_dot|)")
             small = np.abs(raw[:, 0]) <= GOVERNOR_SMALL
             if np.any(np.abs(got[small, 0] - raw[small, 0]) > GOVERNOR_PASS):
                 return False, (f"{where}, your governor moves references with |r| <= "
@@ -324,13 +334,22 @@ def governor_accept(check_id: str, references: Callable[[Params], tuple[tuple[fl
             if agree.mean() < 0.98:
                 return False, (f"{where}, r_g_dot is not the time derivative of r_g on "
                                f"{100 * (1 - agree.mean()):.0f} % of the steps")
+            jump = np.abs(np.diff(got[:, 0])) > 1.05 * GOVERNOR_STEP * np.max(
+                np.abs(got[:, 1])) + 1e-9
+            if jump.any():
+                first = float(t[1:][jump][0])
+                return False, (f"{where}, r_g jumps near t = {first:.2f} s: a governed "
+                               "reference must be continuous")
             spline = CubicHermiteSpline(t, got[:, 0], got[:, 1])
             rate = spline.derivative()
             run = simulate_rbf_control(
                 rbf_unknown_function, GaussianNetwork.on_domain((-2.0, 2.0), 15),
                 reference=lambda s, spline=spline, rate=rate: (spline(s), rate(s)))
-            peak = float(np.nanmax(np.abs(run.x)))
-            if run.diverged or peak > 2.0:
+            if not run.completed:
+                return False, (f"{where}, the loop could not be integrated with your "
+                               "governor's reference")
+            peak = float(np.max(np.abs(run.x)))
+            if run.diverged or not peak <= 2.0:
                 first = float(run.time[np.argmax(np.abs(run.x) > 2.0)])
                 return False, (f"{where}, x leaves |x| <= 2 at t = {first:.2f} s with your "
                                "governor")

@@ -22,7 +22,11 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from adaptive_audit.exercises.extraction import HOOK_REMOVED, extract_from_request
+from adaptive_audit.exercises.extraction import (
+    HOOK_REMOVED,
+    extract_from_request,
+    library_root,
+)
 
 __all__ = ["KINDS", "ACCEPTED", "Answer", "Check", "Problem", "CheckResult", "NOT_ATTEMPTED",
            "answer_request", "extract_from_request", "extract_answers", "grade_answers",
@@ -308,7 +312,9 @@ def answer_request(problem: Problem, params: Params | None = None, *, hidden: bo
             continue
         calls.setdefault(check.answer, {})[check.id] = [list(a) for a in check.inputs(values)]
     return {"answers": [{"name": a.name, "kind": a.kind, "implement": a.implement}
-                        for a in problem.answers], "calls": calls}
+                        for a in problem.answers], "calls": calls,
+            # where the library lives, from this side: a notebook cannot move it
+            "library_root": library_root()}
 
 
 def extract_answers(problem: Problem, namespace: Mapping[str, Any],
@@ -761,12 +767,18 @@ def _compare_function(check: Check, answer: Answer, data: dict[str, Any], values
     failures = []
     for arguments, want, out in zip(inputs, wants, outputs):
         call = f"{answer.name}({', '.join(repr(a) for a in arguments)})"
+        got = out.get("value")
         if out.get("status") != "ok":
             failures.append(f"{call} raised {out.get('value')}")
-        elif out.get("type") != "number" or isinstance(out.get("value"), str):
+        elif out.get("type") == "number" and isinstance(got, str) and \
+                math.isinf(float(want)) and float(got) == float(want):
+            continue  # math.inf where the answer is "never"
+        elif out.get("type") != "number" or isinstance(got, str):
             failures.append(f"{call} returned {_given(out)}, not a finite number")
-        elif not _number_close(out["value"], float(want), check):
-            failures.append(f"{call} {miss_in_words(out['value'], float(want))}")
+        elif not _number_close(got, float(want), check):
+            # an implemented answer gets no direction: a student could bisect on it
+            failures.append(f"{call} is not within the tolerance" if answer.implement
+                            else f"{call} {miss_in_words(got, float(want))}")
     if failures:
         right = len(inputs) - len(failures)
         return False, f"{right} of {len(inputs)} input(s) right; " + "; ".join(failures[:3]), \

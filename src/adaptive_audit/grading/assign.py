@@ -20,7 +20,7 @@ EXERCISE_NOTEBOOKS = ("11_problems", "12_more_problems")
 
 def handout_directory() -> Path:
     """The exercise notebooks as the package carries them (package data)."""
-    from adaptive_audit.report import package_data
+    from adaptive_audit.rendering import package_data
 
     return package_data("exercises/handout")
 

@@ -1,10 +1,11 @@
 """Feedback for each student and the class summary, rendered from the result records.
 
-A student's feedback shows the score, every check (expected against got for public
-checks; for hidden ones only pass or fail and the hint, since their records hold no
-expected values or inputs), the notes (time limits, errors in cells) and the
-student's own figures.  The summary shows the score distribution and the pass rate
-of every problem and check, and says whether the run was sandboxed.
+A student's feedback shows the score, every check (for a public one, what is wrong
+and where to look, never the expected value; for a hidden one only pass or fail and
+the hint, since their records hold no expected values or inputs), the notes (time
+limits, errors in cells) and the student's own figures.  The summary shows the score
+distribution and the pass rate of every problem and check, and says whether the run
+was sandboxed.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ __all__ = ["write_feedback", "write_summary"]
 
 def write_feedback(record: dict[str, Any], folder: Path, *, pdf: bool = True) -> list[Path]:
     """Write ``folder/NAME.html`` (and ``.pdf``) for one result record."""
-    from adaptive_audit.report import ReportError, render_pdf, render_template
+    from adaptive_audit.rendering import RenderError, render_pdf, render_template
 
     by_problem: dict[str, list[dict[str, Any]]] = {}
     for check in record["checks"]:
@@ -33,7 +34,7 @@ def write_feedback(record: dict[str, Any], folder: Path, *, pdf: bool = True) ->
     if pdf:
         try:
             files[folder / f"{name}.pdf"] = render_pdf(html)
-        except ReportError as error:
+        except RenderError as error:
             record["message"] = "; ".join(filter(None, [record["message"],
                                                         f"no PDF feedback: {error}"]))
     replace_files(files)
@@ -58,7 +59,7 @@ def _histogram(scores: Sequence[float], points: float) -> str:
 def write_summary(rows: Sequence[dict[str, Any]], path: Path, *, sandboxed: bool,
                   sandbox: str) -> Path:
     """Write the class summary: distribution, per-problem and per-check pass rates."""
-    from adaptive_audit.report import render_template
+    from adaptive_audit.rendering import render_template
 
     graded = [r for r in rows if r["checks"]]
     points = max((r["points"] for r in rows), default=0.0)

@@ -43,8 +43,9 @@ __all__ = ["sandbox_available", "worker_command", "kernel_command", "stage_stude
 KERNEL_UID_BASE = 61000
 
 #: What the student-facing package leaves out, relative to the package folder: the
-#: public checks' judging, the handed-out exercise notebooks and the grader itself.  The hidden checks are not in this
-#: package at all (``adaptive_audit_instructor``; see :func:`instructor_directories`).
+#: public checks' judging, the handed-out exercise notebooks and the grader itself.
+#: The hidden checks are not in this package at all (``adaptive_audit_instructor``;
+#: see :func:`instructor_directories`).
 STAGE_EXCLUDES = ("exercises/public.py", "exercises/handout", "grading")
 
 #: The kernel's home, working folder and temporary folder (a tmpfs).

@@ -65,7 +65,7 @@ _STDERR_TAIL = 2000
 
 def ports_directory() -> Path:
     """The ports' sources: package data (``adaptive_audit/ports/<language>/``)."""
-    from adaptive_audit.report import package_data
+    from adaptive_audit.rendering import package_data
 
     return package_data("ports")
 
@@ -198,8 +198,8 @@ def _mathics_eval(programs: dict[str, str], source: Path, config: Path, out: Pat
 
 
 def _block_diagram(config: Configuration, out: Path) -> str:
-    from adaptive_audit.blockdiagram import simulate_block_diagram
     from adaptive_audit.export import write_csv
+    from adaptive_audit.ports.blockdiagram import simulate_block_diagram
 
     matched = simulate_block_diagram(config.replace(disturbance_amplitude=0.0), "matched")
     hidden = simulate_block_diagram(config.resolved("hidden"), "hidden")

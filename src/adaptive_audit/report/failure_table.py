@@ -1,10 +1,10 @@
 """Section 6's failure-mode table, each row backed by one measured experiment.
 
 :func:`measure_failure_modes` runs, for each of the eight structural errors, the
-small plant built to isolate it (the models of :mod:`~adaptive_audit.backstepping`,
-:mod:`~adaptive_audit.failure_models`, :mod:`~adaptive_audit.rohrs`,
-:mod:`~adaptive_audit.nonlinear_parameterization`,
-:mod:`~adaptive_audit.indistinguishability` and :mod:`~adaptive_audit.approximation`)
+small plant built to isolate it (the models of :mod:`~adaptive_audit.plants.backstepping`,
+:mod:`~adaptive_audit.plants.failure_models`, :mod:`~adaptive_audit.plants.rohrs`,
+:mod:`~adaptive_audit.plants.nonlinear_parameterization`,
+:mod:`~adaptive_audit.plants.indistinguishability` and :mod:`~adaptive_audit.plants.approximation`)
 once with the failure and once with the lesson's typical response.  Notebook 04
 walks through the same experiments one by one; the report prints this table.
 """
@@ -17,14 +17,14 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.integrate import simpson
 
-from adaptive_audit.approximation import GaussianNetwork, simulate_rbf_control
-from adaptive_audit.backstepping import simulate_actuator_aware, simulate_strict_feedback
 from adaptive_audit.configuration import Configuration, Scenario
-from adaptive_audit.failure_models import simulate_input_direction, simulate_zero_dynamics
-from adaptive_audit.indistinguishability import simulate_plant_pair
 from adaptive_audit.metrics import rms_tracking_error
-from adaptive_audit.nonlinear_parameterization import simulate_local_gradient
-from adaptive_audit.rohrs import simulate_rohrs
+from adaptive_audit.plants.approximation import GaussianNetwork, simulate_rbf_control
+from adaptive_audit.plants.backstepping import simulate_actuator_aware, simulate_strict_feedback
+from adaptive_audit.plants.failure_models import simulate_input_direction, simulate_zero_dynamics
+from adaptive_audit.plants.indistinguishability import simulate_plant_pair
+from adaptive_audit.plants.nonlinear_parameterization import simulate_local_gradient
+from adaptive_audit.plants.rohrs import simulate_rohrs
 from adaptive_audit.simulate import simulate
 
 __all__ = ["FailureModeRow", "FAILURE_MODES", "measure_failure_modes"]

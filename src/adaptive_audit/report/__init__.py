@@ -1,4 +1,4 @@
-"""The design-audit report: :class:`~adaptive_audit.evidence.Evidence` rendered to HTML and PDF.
+"""The design-audit report: the :class:`~.evidence.Evidence` rendered to HTML and PDF.
 
 :func:`build_report` collects the evidence (or reuses the cache), renders the
 Jinja2 templates of ``adaptive_audit/templates/`` into one self-contained HTML file
@@ -23,12 +23,18 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from adaptive_audit.evidence import Evidence, Progress, collect_evidence
 from adaptive_audit.export import replace_files
-from adaptive_audit.report_settings import ReportSettings
+from adaptive_audit.rendering import (
+    RenderError,
+    render_pdf,
+    render_template,
+    templates_directory,
+)
+from adaptive_audit.report.evidence import Evidence, Progress, collect_evidence
+from adaptive_audit.report.settings import ReportSettings
 
 __all__ = ["FORMATS", "ReportError", "ReportBuild", "build_report", "render_html",
-           "render_pdf", "templates_directory", "package_data", "lookup"]
+           "render_pdf", "render_template", "templates_directory", "lookup", "FILTERS"]
 
 #: Output formats ``--format`` accepts, and the files each writes.
 FORMATS = {"html": ("html",), "pdf": ("pdf",), "both": ("html", "pdf")}
@@ -37,8 +43,8 @@ FORMATS = {"html": ("html",), "pdf": ("pdf",), "both": ("html", "pdf")}
 REPORT_NAME = "design_audit"
 
 
-class ReportError(RuntimeError):
-    """The report could not be rendered (template, PDF engine); one-line message."""
+#: The report's errors are the renderer's (a missing or broken template, a failed PDF).
+ReportError = RenderError
 
 
 @dataclass(frozen=True)
@@ -60,26 +66,6 @@ class ReportBuild:
     cached: bool
     seconds: float
     evidence: Evidence
-
-
-def templates_directory() -> Path:
-    """The report's templates and stylesheet: package data (``adaptive_audit/templates``)."""
-    return package_data("templates")
-
-
-def package_data(name: str) -> Path:
-    """A folder of the installed package's data, as a file system path.
-
-    Found with :mod:`importlib.resources`, so it is wherever the package is installed
-    (a checkout, a wheel in any environment), never relative to a checkout.
-    """
-    from importlib.resources import files
-
-    folder = Path(str(files("adaptive_audit") / name))
-    if not folder.is_dir():
-        raise FileNotFoundError(f"the package's data folder {name!r} is missing from "
-                                f"{folder.parent}; reinstall adaptive-audit")
-    return folder
 
 
 def lookup(data: Any, path: str) -> Any:
@@ -199,19 +185,10 @@ def _flag(value: bool, yes: str = "yes", no: str = "no") -> Any:
     return Markup(f'<span class="flag {"on" if value else "off"}">{yes if value else no}</span>')
 
 
-def _environment(folder: Path) -> Any:
-    """Jinja2 over ``folder``: autoescaped, strict about undefined names, our filters."""
-    import jinja2
-
-    env = jinja2.Environment(loader=jinja2.FileSystemLoader(folder), autoescape=True,
-                             undefined=jinja2.StrictUndefined, trim_blocks=True,
-                             lstrip_blocks=True)
-    env.filters["num"] = _number
-    env.filters["flag"] = _flag
-    env.filters["symbols"] = typeset
-    env.filters["tagged"] = tag_numbers
-    env.filters["plain"] = _value_text
-    return env
+#: The report template's own filters (numbers with their data-keys, flags, typeset
+#: symbols).
+FILTERS = {"num": _number, "flag": _flag, "symbols": typeset, "tagged": tag_numbers,
+           "plain": _value_text}
 
 
 def build_information(command: str | None = None) -> dict[str, str]:
@@ -252,62 +229,20 @@ def render_html(evidence: Evidence, *, templates: str | Path | None = None,
     ReportError
         If the template is missing or broken (the message names file and line).
     """
-    from adaptive_audit.equations import EQUATIONS, equation_data_uri
+    from adaptive_audit.report.equations import EQUATIONS, equation_data_uri
 
     folder = Path(templates) if templates is not None else templates_directory()
     if not (folder / f"{REPORT_NAME}.html.j2").is_file():
         raise ReportError(f"report template {folder / (REPORT_NAME + '.html.j2')} not found; "
                           "pass --templates DIR with design_audit.html.j2 and style.css.")
-    return render_template(f"{REPORT_NAME}.html.j2", templates=folder, data=evidence.data,
+    return render_template(f"{REPORT_NAME}.html.j2", templates=folder, filters=FILTERS,
+                           data=evidence.data,
                            meta=evidence.meta, settings=evidence.settings,
                            figures=evidence.figures,
                            equations={name: equation_data_uri(name) for name in EQUATIONS},
                            build=build_information(command),
                            built_at=built_at or _dt.datetime.now(_dt.UTC)
                            .isoformat(timespec="seconds"))
-
-
-def render_template(name: str, *, templates: str | Path | None = None, **context: Any) -> str:
-    """Render template ``name`` of the package's templates (report, feedback, summary).
-
-    Raises
-    ------
-    ReportError
-        If the template is missing or broken; a syntax error names file and line.
-    """
-    import jinja2
-
-    folder = Path(templates) if templates is not None else templates_directory()
-    try:
-        return _environment(folder).get_template(name).render(**context)
-    except jinja2.TemplateSyntaxError as error:
-        raise ReportError(f"report template {error.filename or error.name}, line "
-                          f"{error.lineno}: {error.message}") from error
-    except jinja2.TemplateError as error:
-        raise ReportError(f"report template {folder / name}: {type(error).__name__}: "
-                          f"{error}") from error
-
-
-def render_pdf(html: str) -> bytes:
-    """Print ``html`` to PDF with WeasyPrint (no network: only ``data:`` URIs load).
-
-    Raises
-    ------
-    ReportError
-        If WeasyPrint is missing or cannot render.
-    """
-    try:
-        import weasyprint
-    except (ImportError, OSError) as error:  # OSError: Pango or its libraries missing
-        raise ReportError(f"PDF output needs WeasyPrint and Pango ({error}); "
-                          "use --format html or install them.") from error
-
-    # Only data: URIs are fetched; anything else is refused (no network, no files).
-    fetcher = weasyprint.URLFetcher(allowed_protocols=("data",))
-    try:
-        return weasyprint.HTML(string=html, url_fetcher=fetcher).write_pdf()
-    except Exception as error:  # WeasyPrint raises many kinds
-        raise ReportError(f"PDF rendering failed: {type(error).__name__}: {error}") from error
 
 
 def build_report(settings: ReportSettings | None = None, out: str | Path = "report/build", *,

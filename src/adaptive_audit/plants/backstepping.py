@@ -17,8 +17,8 @@ with ``d alpha/d x1 = -c1 - 2 theta_hat x1`` and ``d alpha/d theta_hat = -x1^2``
 ``V = z1^2/2 + z2^2/2 + theta_tilde^2/(2 gamma)`` has ``V' = -c1 z1^2 - c2 z2^2``.
 
 The *naive* design treats the plant as if the unknown term sat in the input's
-equation: ``u = -theta_hat x1^2 - k1 z1 - k2 x2 + r''``, with ``theta_hat' = gamma
-x1^2 z1``.  The term it cancels is not where ``theta`` acts.
+equation: ``u = -theta_hat x1^2 - k1 z1 - k2 (x2 - r') + r''``, with ``theta_hat' =
+gamma x1^2 z1``.  The term it cancels is not where ``theta`` acts.
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from adaptive_audit.configuration import require_positive
-from adaptive_audit.integration import integrate_on_grid
+from adaptive_audit.plants.integration import integrate_on_grid
 
 __all__ = ["BacksteppingRun", "simulate_strict_feedback", "ActuatorAwareRun",
            "simulate_actuator_aware"]

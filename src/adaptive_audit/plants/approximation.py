@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from adaptive_audit.configuration import require_positive
-from adaptive_audit.integration import integrate_on_grid
+from adaptive_audit.plants.integration import integrate_on_grid
 
 __all__ = ["GaussianNetwork", "ApproximationRun", "best_weights", "simulate_rbf_control"]
 
@@ -85,6 +85,9 @@ class ApproximationRun:
         Whether ``x`` lies in the domain.
     diverged : bool
     divergence_time : float or None
+    completed : bool
+        False when the solver gave up before the end without an escape (a reference
+        that went non-finite, say).
     """
 
     time: np.ndarray
@@ -95,6 +98,7 @@ class ApproximationRun:
     inside: np.ndarray
     diverged: bool
     divergence_time: float | None
+    completed: bool = True
 
     @property
     def error(self) -> np.ndarray:
@@ -149,4 +153,5 @@ def simulate_rbf_control(function: Callable[[np.ndarray], np.ndarray],
     approximation = np.asarray(function(x)) - np.einsum("ij,ij->i", weights, network.features(x))
     low, high = network.domain
     return ApproximationRun(run.time, x, reference(run.time)[0], weights, approximation,
-                            (x >= low) & (x <= high), run.diverged, run.divergence_time)
+                            (x >= low) & (x <= high), run.diverged, run.divergence_time,
+                            run.completed)

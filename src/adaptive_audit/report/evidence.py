@@ -29,7 +29,6 @@ from typing import Any
 
 import numpy as np
 
-from adaptive_audit import __version__
 from adaptive_audit.audit import ASSUMPTIONS, SCREENS, StructuralAudit, audit_plant, screen_audit
 from adaptive_audit.configuration import Configuration, Scenario
 from adaptive_audit.experiments import run_case_study
@@ -40,7 +39,7 @@ from adaptive_audit.metrics import (
     steady_state_error,
     ultimate_bound_radius,
 )
-from adaptive_audit.report_settings import ReportSettings
+from adaptive_audit.report.settings import ReportSettings
 from adaptive_audit.simulate import Trajectory, simulate_batch
 
 __all__ = ["Evidence", "ExperimentError", "STEPS", "collect_evidence", "code_fingerprint",
@@ -251,10 +250,10 @@ def _remedies(settings: ReportSettings, state: dict[str, Any],
 
     A faster actuator (``tau = 0.1 / k``, the fast-actuator rule's edge) under the
     unchanged controller, and adaptive backstepping through the actuator (``tau``
-    known, ``z`` measured; :func:`~adaptive_audit.backstepping.simulate_actuator_aware`,
+    known, ``z`` measured; :func:`~adaptive_audit.plants.backstepping.simulate_actuator_aware`,
     which is written for the lesson's reference and disturbance frequency).
     """
-    from adaptive_audit.backstepping import simulate_actuator_aware
+    from adaptive_audit.plants.backstepping import simulate_actuator_aware
 
     cfg = settings.configuration
     hidden = cfg.resolved(Scenario.HIDDEN)
@@ -514,7 +513,7 @@ def _modifications(settings: ReportSettings, state: dict[str, Any],
 
 def _failure_modes(settings: ReportSettings, state: dict[str, Any],
                    progress: Progress | None = None) -> None:
-    from adaptive_audit.failure_table import measure_failure_modes
+    from adaptive_audit.report.failure_table import measure_failure_modes
 
     state["data"]["failure_modes"] = [
         {**dataclasses.asdict(row), "figures": {k: _finite(v) for k, v in row.figures.items()}}
@@ -562,7 +561,8 @@ STEPS: tuple[tuple[str, Callable[..., None]], ...] = (
 
 
 def _versions() -> dict[str, str]:
-    versions = {"adaptive-audit": __version__, "python": platform.python_version()}
+    versions = {"adaptive-audit": metadata.version("adaptive-audit"),
+                "python": platform.python_version()}
     for name in (*_PACKAGES, "jinja2", "weasyprint"):
         try:
             versions[name] = metadata.version(name)

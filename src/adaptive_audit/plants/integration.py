@@ -21,12 +21,19 @@ __all__ = ["GridSolution", "integrate_on_grid"]
 
 @dataclass(frozen=True, eq=False)
 class GridSolution:
-    """``values`` has one row per state; NaN after an escape."""
+    """``values`` has one row per state; NaN after an escape or a failed step.
+
+    ``completed`` is False when the solver gave up before ``final_time`` without an
+    escape (``solve_ivp``'s status -1: a step that went non-finite, say); ``message``
+    is then the solver's.
+    """
 
     time: np.ndarray
     values: np.ndarray
     diverged: bool
     divergence_time: float | None
+    completed: bool = True
+    message: str = ""
 
 
 def integrate_on_grid(rate: Callable[[float, np.ndarray], Sequence[float]],
@@ -53,7 +60,10 @@ def integrate_on_grid(rate: Callable[[float, np.ndarray], Sequence[float]],
     solution = solve_ivp(rate, (0.0, final_time), list(initial), t_eval=grid, events=events,
                          rtol=rtol, atol=atol, max_step=max_step)
     values = np.full((len(initial), grid.size), math.nan)
-    values[:, : solution.y.shape[1]] = solution.y
+    reached = np.asarray(solution.y).reshape(len(initial), -1)  # empty if the first step failed
+    values[:, : reached.shape[1]] = reached
     diverged = solution.status == 1
     return GridSolution(grid, values, diverged,
-                        float(solution.t_events[0][0]) if diverged else None)
+                        float(solution.t_events[0][0]) if diverged else None,
+                        completed=solution.status >= 0,
+                        message="" if solution.status >= 0 else str(solution.message))

@@ -24,7 +24,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from adaptive_audit.configuration import require_positive
-from adaptive_audit.integration import integrate_on_grid
+from adaptive_audit.plants.integration import integrate_on_grid
 
 __all__ = ["FUNCTIONS", "mean_value_point", "LocalGradientRun", "simulate_local_gradient"]
 

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from adaptive_audit.integration import integrate_on_grid
+from adaptive_audit.plants.integration import integrate_on_grid
 
 __all__ = ["DirectionRun", "simulate_input_direction", "nussbaum_gain",
            "ZeroDynamicsRun", "simulate_zero_dynamics"]
