@@ -27,6 +27,21 @@ def test_design_makes_v_dot_negative_definite():
     v_dot = v.diff(t).subs({x1.diff(t): x2 + theta * x1**2, x2.diff(t): u,
                             th.diff(t): gamma * tau})
     assert sp.simplify(v_dot + c1 * z1**2 + c2 * z2**2) == 0
+    # ... and the library's run follows this law: x2' = u and theta_hat' = gamma tau
+    # along its trajectory (finite differences of its samples against the law above)
+    values = {theta: 1.0, gamma: 2.0, c1: 2.0, c2: 2.0}
+    r_of_t = sp.Rational(1, 2) * sp.sin(t / 2)
+    plain = sp.symbols("X1 X2 TH")
+    law = [sp.lambdify((t, *plain), (e.subs(r, r_of_t).doit().subs(values)
+                                     .subs(dict(zip((x1, x2, th), plain)))), "numpy")
+           for e in (u, gamma * tau)]
+    run = simulate_strict_feedback("backstepping")
+    inner = (run.time > 0.5) & (run.time < run.time[-1] - 0.01)  # past the steep start
+    for samples, rule in ((run.x2, law[0]), (run.theta_hat, law[1])):
+        measured = np.gradient(samples, run.time)[inner]
+        predicted = rule(run.time, run.x1, run.x2, run.theta_hat)[inner]
+        np.testing.assert_allclose(measured, predicted, rtol=1e-3,
+                                   atol=1e-3 * np.max(np.abs(predicted)))
 
 
 @pytest.mark.parametrize("start", [(1.5, 0.0), (3.0, 0.0)])

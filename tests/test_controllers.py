@@ -47,6 +47,12 @@ def test_projection_stops_outward_motion_only():
     assert outward == 0.0 and inward == pytest.approx(-4.0)
 
 
+#: Each basis name, as the lesson writes it, by hand (not from the library's table).
+BY_HAND = {"1": lambda v: 1.0, "x": lambda v: v, "x^2": lambda v: v * v,
+           "x^3": lambda v: v * v * v, "x|x|": lambda v: v * abs(v), "sin(x)": math.sin,
+           "cos(x)": math.cos, "tanh(x)": math.tanh}
+
+
 @pytest.mark.parametrize("name", list(BASIS_FUNCTIONS))
 def test_basis_functions_agree_numerically_and_symbolically(name):
     x = sp.Symbol("x", real=True)
@@ -54,7 +60,9 @@ def test_basis_functions_agree_numerically_and_symbolically(name):
     values = np.array([-1.7, -0.2, 0.0, 0.9, 2.5])
     numeric = regressor((name,), values)[0]
     symbolic = [float(expression.subs(x, v)) for v in values]
-    np.testing.assert_allclose(numeric, symbolic, rtol=1e-14, atol=1e-15)
+    by_hand = [BY_HAND[name](float(v)) for v in values]
+    np.testing.assert_allclose(numeric, by_hand, rtol=1e-14, atol=1e-15)
+    np.testing.assert_allclose(symbolic, by_hand, rtol=1e-14, atol=1e-15)
 
 
 def test_fit_in_basis_by_hand():

@@ -73,7 +73,9 @@ def test_every_variant_is_sound(student):
             flat = expected if isinstance(expected, list) else [expected]
             for value in flat:
                 if isinstance(value, (int, float)) and not isinstance(value, bool):
-                    assert math.isfinite(value), (student, item.number, check.id)
+                    # "never" is an answer only where the statement asks for math.inf
+                    never = value == math.inf and check.answer == "naive_escape_time"
+                    assert math.isfinite(value) or never, (student, item.number, check.id)
     p2 = parameters(2, variant)
     assert 0 < p2["epsilon"] < 2 * p2["k"]
 

@@ -11,7 +11,11 @@ from adaptive_audit.plants.indistinguishability import CONTROLLERS, simulate_pla
 @pytest.mark.parametrize("name", list(CONTROLLERS))
 def test_histories_agree_until_the_switch(name):
     run = simulate_plant_pair(name)
-    assert run.history_gap == 0.0
+    before = (run.time <= 5.0) & np.isfinite(run.x1) & np.isfinite(run.x2)
+    gap = np.max(np.abs(run.x1[before] - run.x2[before]))
+    # the two plants' states, read from the arrays: equal, and not trivially (they move)
+    assert before.sum() > 100 and gap <= 1e-12 and np.ptp(run.x1[before]) > 0.1
+    assert run.history_gap == pytest.approx(gap, abs=1e-15)
 
 
 def test_no_controller_stabilizes_both_plants():

@@ -203,5 +203,7 @@ def test_cli_compare_json(capsys):
     for port in payload["ports"]:
         assert set(port) >= {"language", "status", "rms_matched", "rms_hidden",
                              "max_abs_diff_x", "seconds"}
-        assert port["status"] in {"ok", "missing-toolchain", "failed"}
+        # a port that ran must agree; only a missing toolchain (never in CI) is excused
+        assert port["status"] == "ok" or (port["status"] == "missing-toolchain"
+                                          and not REQUIRE), port
     assert "[2/2]" in captured.err  # progress goes to stderr
