@@ -203,7 +203,7 @@ def backstepping_law(x1, x2, theta_hat, r, r_dot, r_ddot, c1, c2, gamma):
     u = -z1 - c2 * z2 + d1 * (x2 + theta_hat * x1**2) - x1**2 * rate + c1 * r_dot + r_ddot
     return one * u, rate
 def naive_escape_time(theta, x1_0):
-    return math.inf
+    return -1.0
 """
 
 #: Submissions that only a sandbox makes harmless.
