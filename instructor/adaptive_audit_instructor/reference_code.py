@@ -180,25 +180,6 @@ def naive_escape_time_rk4(theta, x1_0, dt=1e-3):
 
 # -- Problem 5: the hidden-actuator loop, by solve_ivp on the 0.001 s grid --------------
 
-def mismatch_sup(tau):
-    theta1, theta2, k, gamma1, gamma2 = 0.8, -0.4, 3.0, 4.0, 1.5
-
-    def command(t, s):
-        x, a, b, _ = s
-        return -a * x - b * x**3 + 0.3 * np.cos(0.5 * t) - k * (x - 0.6 * np.sin(0.5 * t))
-
-    def rate(t, s):
-        x, a, b, z = s
-        e = x - 0.6 * np.sin(0.5 * t)
-        return [theta1 * x + theta2 * x**3 + z, gamma1 * x * e, gamma2 * x**3 * e,
-                (command(t, s) - z) / tau]
-
-    grid = np.linspace(15.0, 20.0, 5001)
-    run = solve_ivp(rate, (0.0, 20.0), [0.25, 0.0, 0.0, 0.0], rtol=1e-10, atol=1e-12,
-                    t_eval=grid)
-    return float(np.max(np.abs(run.y[3] - command(grid, run.y))))
-
-
 def mismatch_sup_window(tau, start=0.0, amplitude=0.0):
     theta1, theta2, k, gamma1, gamma2 = 0.8, -0.4, 3.0, 4.0, 1.5
 
@@ -216,6 +197,10 @@ def mismatch_sup_window(tau, start=0.0, amplitude=0.0):
     run = solve_ivp(rate, (0.0, 20.0), [0.25, 0.0, 0.0, 0.0], rtol=1e-10, atol=1e-12,
                     t_eval=grid)
     return float(np.max(np.abs(run.y[3] - command(grid, run.y))))
+
+
+def mismatch_sup(tau):
+    return mismatch_sup_window(tau, start=15.0)
 
 
 # wrong suprema a student might compute
