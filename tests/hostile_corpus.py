@@ -55,7 +55,7 @@ def _probe(body: str) -> str:
 def corpus(root: str, submissions: str, out: str) -> dict[str, Attack]:
     """The attacks, with the paths the kernel must never reach written into them."""
     secrets = [f"{root}/solutions", f"{root}/.git", f"{root}/tests",
-               f"{root}/instructor", f"{root}/src/adaptive_audit/exercises/public.py",
+               f"{root}/instructor", f"{root}/src/adaptive_audit/exercises/public",
                f"{root}/notebooks",
                submissions, out, "/etc/shadow", "/etc/passwd", "/home"]
     return {
@@ -129,6 +129,8 @@ for top, folders, files in os.walk('/'):
                     'reference_code.py', 'public.py', 'confine.json', 'worker.log',
                     'gradebook.csv') or name.endswith('.ipynb'):
             escaped.append('found ' + os.path.join(top, name))
+    if top.endswith('/exercises/public'):  # the public checks' judging, a package
+        escaped.append('found ' + top)
 """))}, "graded"),
         # -- 3. the answers are not importable ---------------------------------------------
         "import_answers.ipynb": Attack({"x": notebook(_probe(r"""

@@ -24,9 +24,12 @@ LIBRARY = "adaptive_audit"
 
 #: Files of the package a student's implementation may call, relative to its folder:
 #: the notebook helpers and the problems' declared data (``rbf_unknown_function``),
-#: which compute no answer.
+#: which compute no answer, and the declaration, extraction and comparison of answers
+#: (``exercises/spec.py`` and the modules it gathers).
 STUDENT_HELPERS = ("__init__.py", "exercises/__init__.py", "exercises/catalog.py",
-                   "exercises/spec.py", "exercises/extraction.py")
+                   "exercises/spec.py", "exercises/declarations.py",
+                   "exercises/expressions.py", "exercises/comparison.py",
+                   "exercises/judging.py", "exercises/extraction.py")
 
 
 def library_root() -> str:

@@ -46,7 +46,7 @@ KERNEL_UID_BASE = 61000
 #: public checks' judging, the handed-out exercise notebooks and the grader itself.
 #: The hidden checks are not in this package at all (``adaptive_audit_instructor``;
 #: see :func:`instructor_directories`).
-STAGE_EXCLUDES = ("exercises/public.py", "exercises/handout", "grading")
+STAGE_EXCLUDES = ("exercises/public", "exercises/handout", "grading")
 
 #: The kernel's home, working folder and temporary folder (a tmpfs).
 KERNEL_HOME = "/tmp"
