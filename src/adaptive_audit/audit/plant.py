@@ -1,271 +1,38 @@
-"""The structural audit of Section 10: seven questions answered with computed evidence.
+"""The audit of one plant: Section 10's seven questions answered, and the verdict.
 
-:func:`audit_plant` simulates one plant under the controller (or takes a given
-trajectory) and answers the lesson's seven questions for a defensible design
-report.  Each answer carries the numbers behind it, and every piece of evidence
-says where it comes from:
-
-* **online** -- computable by a running loop from what the controller has (the
-  measured state, its own command, the reference, the estimates).  These are the
-  monitors of :mod:`adaptive_audit.monitors`: the input channel's lag ``k tau_hat``,
-  the exogenous residual that neither the basis nor a lag explains, the
-  estimates' drift, and the excitation.  **The verdict rests on these.**
-* **simulation only** -- needs what only a simulation knows (the true ``theta``,
-  the actuator state ``z``, ``tau``, ``d``): the Lyapunov budget of Section 4,
-  ``sup |Delta|``, the true ``k tau``.  They explain the verdict; they do not
-  make it.
-
-The verdict (:class:`Verdict`) names the assumption that failed:
-
-* *revise the model class* -- the input channel has a lag (Section 3, assumption 1:
-  an actuator state raises the relative degree), the state left the stated domain
-  or the command the actuator's range (assumption 8), or the loop was not exciting
-  enough to test the model at all;
-* *robust modification needed* -- the structure holds, but an exogenous input
-  (a disturbance, sensor noise, a term outside the basis) is present: the exact
-  cancellation of Section 4 no longer proves convergence, and the design is
-  defensible only with a stated residual bound and a robust modification
-  (Section 5; Ioannou and Sun, 1996, Ch. 8);
-* *justified* -- no online monitor flags.
+:func:`audit_plant` reads the online monitors (the verdict rests on them), computes
+the simulation-only evidence that explains them, and names the failed assumption;
+see :mod:`adaptive_audit.audit` for what each kind of evidence means.
 """
 
 from __future__ import annotations
 
-import enum
 import math
-from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.integrate import simpson
 
+from adaptive_audit.audit.budget import lyapunov_budget
+from adaptive_audit.audit.findings import (
+    QUESTIONS,
+    AuditAnswer,
+    MonitorReading,
+    StructuralAudit,
+    Verdict,
+)
+from adaptive_audit.audit.thresholds import AuditThresholds
 from adaptive_audit.configuration import Configuration, Scenario
-from adaptive_audit.controllers import adaptation_rate
 from adaptive_audit.metrics import residual_bound, steady_state_error, ultimate_bound_radius
 from adaptive_audit.models import regressor
 from adaptive_audit.monitors import (
     FILTER_BANDWIDTH,
-    SETTLING_TIME,
-    PlantIdentification,
     audit_horizon,
     estimate_drift,
     identify_plant,
+    window_samples,
 )
 from adaptive_audit.simulate import Trajectory, simulate
 
-__all__ = ["AuditThresholds", "MonitorReading", "AuditAnswer", "StructuralAudit", "Verdict",
-           "QUESTIONS", "ASSUMPTIONS", "SCREENS", "ScreenRow", "audit_plant", "lyapunov_budget",
-           "screen_audit"]
-
-#: The seven questions of Section 10, in the lesson's order.
-QUESTIONS = (
-    "Which plant functions are known exactly, and which coefficients are unknown?",
-    "Where does every uncertain term enter the state equations?",
-    "Which identity produces the parameter-error regressor in the Lyapunov derivative?",
-    "What residual remains after the adaptive cancellation?",
-    "What bound is assumed for that residual, and over what state domain?",
-    "What prevents actuator saturation, hidden dynamics, or noise from invalidating "
-    "the proof?",
-    "What is monitored online to detect departure from the assumed model class?",
-)
-
-#: Section 3's eight structural assumptions, numbered as in the lesson.
-ASSUMPTIONS = (
-    "Known relative degree",
-    "Known control direction",
-    "Nonvanishing input effectiveness",
-    "Matched uncertainty or recursive strict-feedback structure",
-    "Usable parameterization",
-    "Minimum-phase or stable internal dynamics",
-    "Availability of required signals",
-    "Validity domain",
-)
-
-
-class Verdict(enum.StrEnum):
-    """The audit's conclusion for one plant."""
-
-    JUSTIFIED = "justified"
-    ROBUST = "robust modification needed"
-    REVISE = "revise the model class"
-
-
-@dataclass(frozen=True)
-class AuditThresholds:
-    """The limits the audit judges against; every one has a stated rule.
-
-    Attributes
-    ----------
-    window : float or None
-        Monitor window [s]; one reference period ``2 pi / omega`` when ``None``
-        (shorter windows read the reference's periodic wobble as drift).
-    settling_time : float
-        Earliest start of the window [s].
-    unexplained_residual : float
-        RMS of the exogenous residual [x/s] above which it flags.  Default: the
-        calibration rule of :func:`adaptive_audit.monitors.calibrate_monitors` at
-        the lesson's configuration (1.5 x the largest of 20 matched variants, seed
-        0), rounded up to two significant digits; a test recomputes it.
-    drift : float
-        Estimates' trend in ``V``'s metric [x/s] above which it flags; the same
-        calibration rule.
-    bandwidth_ratio : float
-        Largest ``k tau_hat`` for a fast actuator (singular perturbation:
-        ``k tau << 1``; the conventional factor of ten).
-    excitation : float
-        Smallest normalised excitation (0 to 1) at which the identification is
-        trusted: a condition number of at most ``1 / excitation``.
-    identity_defect : float
-        Largest relative numerical defect of the Lyapunov budget (simulation only).
-    state_domain : float
-        ``|x|`` the design's guarantees are stated for: the instructor's choice
-        for this lesson (about three times the reference amplitude), configurable.
-    actuator_limit : float
-        ``|u_c|`` the actuator can deliver: the instructor's choice, configurable.
-    """
-
-    window: float | None = None
-    settling_time: float = SETTLING_TIME
-    unexplained_residual: float = 0.012
-    drift: float = 0.012
-    bandwidth_ratio: float = 0.1
-    excitation: float = 0.01
-    identity_defect: float = 0.01
-    state_domain: float = 2.0
-    actuator_limit: float = 5.0
-
-    def __post_init__(self) -> None:
-        for name in ("window", "settling_time", "unexplained_residual", "drift",
-                     "bandwidth_ratio", "excitation", "identity_defect", "state_domain",
-                     "actuator_limit"):
-            value = getattr(self, name)
-            if value is None and name == "window":
-                continue
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or \
-                    not math.isfinite(value) or value <= 0:
-                raise ValueError(f"threshold `{name}` must be a positive number; got {value!r}.")
-
-
-@dataclass(frozen=True)
-class MonitorReading:
-    """One piece of evidence: its value, threshold, whether it flagged, and its source.
-
-    ``online`` is True when a running loop can compute it from its own signals;
-    False when it needs what only a simulation knows.
-    """
-
-    name: str
-    value: float
-    threshold: float
-    flagged: bool
-    meaning: str
-    units: str = ""
-    online: bool = True
-
-
-@dataclass(frozen=True)
-class AuditAnswer:
-    """The answer to one of the seven questions, with the figures behind it."""
-
-    number: int
-    question: str
-    answer: str
-    evidence: dict[str, float | bool | str] = field(default_factory=dict)
-
-
-@dataclass(frozen=True)
-class LyapunovBudget:
-    """Section 4's identity along a run, term by term (simulation only).
-
-    ``V(T) - V(0) = -int k e^2 + int e Delta + int e eta + int m``, where ``eta`` is
-    what sensor noise adds to the error equation and ``m`` what the adaptive law
-    does beyond the cancelling gradient law ``Gamma phi e`` (a robust
-    modification, or an estimate that is not adapted).  ``defect`` is the
-    relative numerical mismatch of the two sides.
-    """
-
-    change: float
-    dissipation: float
-    residual_work: float
-    noise_work: float
-    modification_work: float
-    defect: float
-
-
-@dataclass(frozen=True, eq=False)
-class StructuralAudit:
-    """The audit of one plant."""
-
-    scenario: Scenario
-    config: Configuration
-    thresholds: AuditThresholds
-    answers: tuple[AuditAnswer, ...]
-    monitors: tuple[MonitorReading, ...]
-    conclusion: Verdict
-    reasons: tuple[str, ...]
-    failed_assumptions: tuple[int, ...]
-    identification: PlantIdentification
-    budget: LyapunovBudget
-    simulation_evidence: tuple[MonitorReading, ...]
-    trajectory: Trajectory = field(repr=False)
-    notes: tuple[str, ...] = ()
-
-    @property
-    def justified(self) -> bool:
-        """Whether no online monitor flagged."""
-        return self.conclusion is Verdict.JUSTIFIED
-
-    @property
-    def verdict(self) -> str:
-        """One sentence: the conclusion and why."""
-        if self.conclusion is Verdict.JUSTIFIED:
-            return "The adaptive design is justified for this plant: no online monitor flags."
-        if self.conclusion is Verdict.ROBUST:
-            return ("The model class holds, but " + "; ".join(self.reasons)
-                    + ": the design needs a stated residual bound and a robust modification "
-                    "(Section 5).")
-        return "Revise the model class: " + "; ".join(self.reasons) + "."
-
-
-def lyapunov_budget(run: Trajectory) -> LyapunovBudget:
-    """Integrate the terms of ``V'`` along ``run`` (Section 4; simulation only).
-
-    With ``e' = -k e + theta_tilde^T phi(x) + Delta + eta`` and the law's
-    ``theta_hat'``, ``V' = -k e^2 + e Delta + e eta + sum_i m_i`` where
-    ``m_i = theta_tilde_i (phi_i e - theta_hat_i' / gamma_i)`` (``gamma_i > 0``) or
-    ``theta_tilde_i phi_i e`` (an estimate not adapted).  The gradient law makes
-    every ``m_i`` zero: that is the cancellation.
-    """
-    cfg = run.config
-    mask = run.finite
-    t, e = run.time[mask], run.error[mask]
-    phi = [p[mask] for p in run.regressor]
-    measured = run.measured_x[mask]
-    phi_m = regressor(cfg.basis, measured)
-    e_m = measured - run.reference[mask]
-    theta_hat = run.theta_hat[mask]
-    tilde = run.parameter_error[mask]
-    eta = (theta_hat[:, 0] * (phi[0] - phi_m[0]) + theta_hat[:, 1] * (phi[1] - phi_m[1])
-           - cfg.feedback_gain * (e_m - e))
-    bound = math.inf if cfg.projection_bound is None else cfg.projection_bound
-    rates = adaptation_rate((theta_hat[:, 0], theta_hat[:, 1]), phi_m, e_m,
-                            (cfg.gamma1, cfg.gamma2), cfg.leakage, cfg.e_modification,
-                            cfg.dead_zone, bound)
-    modification = np.zeros_like(t)
-    for index, gamma in enumerate((cfg.gamma1, cfg.gamma2)):
-        cross = phi[index] * e
-        if gamma > 0:
-            cross = cross - rates[index] / gamma
-        modification = modification + tilde[:, index] * cross
-    v = run.lyapunov[mask]
-    change = float(v[-1] - v[0])
-    dissipation = float(simpson(cfg.feedback_gain * e**2, x=t))
-    residual_work = float(simpson(e * run.residual[mask], x=t))
-    noise_work = float(simpson(e * eta, x=t))
-    modification_work = float(simpson(modification, x=t))
-    mismatch = change - (-dissipation + residual_work + noise_work + modification_work)
-    defect = abs(mismatch) / v[0] if v[0] > 0 else abs(mismatch)
-    return LyapunovBudget(change, dissipation, residual_work, noise_work, modification_work,
-                          float(defect))
+__all__ = ["audit_plant"]
 
 
 def _reading(name: str, value: float, threshold: float, above: bool, meaning: str,
@@ -354,7 +121,7 @@ def audit_plant(config: Configuration | None = None,
     whole = residual_bound(run)
     steady = residual_bound(run, length)
     ratio = cfg.feedback_gain * cfg.actuator_time_constant if hidden else 0.0
-    tail = run.finite & (run.time >= ident.start - 1e-9)
+    tail = window_samples(run, ident.start)
     command = run.commanded_input
     command_rate = np.gradient(command[run.finite], run.time[run.finite])[
         tail[run.finite]] if tail.any() else np.array([math.nan])
@@ -518,62 +285,3 @@ def audit_plant(config: Configuration | None = None,
 
 
 #: The plants :func:`screen_audit` can draw: name -> (scenario, changes, what failed).
-SCREENS: dict[str, tuple[Scenario, dict[str, float], str]] = {
-    "matched": (Scenario.MATCHED, {"disturbance_amplitude": 0.0}, "nothing"),
-    "disturbance": (Scenario.MATCHED, {"disturbance_amplitude": 0.08}, "an exogenous input"),
-    "actuator": (Scenario.HIDDEN, {"disturbance_amplitude": 0.0}, "the actuator"),
-    "both": (Scenario.HIDDEN, {"disturbance_amplitude": 0.08}, "the actuator and an input"),
-}
-
-
-@dataclass(frozen=True)
-class ScreenRow:
-    """One randomized plant of a screen and what the audit concluded."""
-
-    parameters: dict[str, float]
-    conclusion: Verdict
-    failed_assumptions: tuple[int, ...]
-    monitors: dict[str, float]
-    k_tau: float
-
-
-def screen_audit(kind: str, count: int = 20, seed: int = 1,
-                 config: Configuration | None = None,
-                 thresholds: AuditThresholds | None = None,
-                 ranges: object = None) -> list[ScreenRow]:
-    """Audit ``count`` randomized plants of one kind (:data:`SCREENS`).
-
-    The variants are drawn as for the calibration
-    (:func:`adaptive_audit.monitors.sample_variants`) but with another ``seed``, so
-    that the screen tests the thresholds on plants they were not fitted to.  In
-    the ``actuator`` and ``both`` screens ``tau`` is drawn from ``[0.05, 0.3]`` s,
-    so that ``k tau > 0.1`` at the lesson's ``k = 3``.
-
-    Raises
-    ------
-    ValueError
-        If ``kind`` is not one of :data:`SCREENS`.
-    """
-    from adaptive_audit.monitors import run_variants, sample_variants
-
-    if kind not in SCREENS:
-        raise ValueError(f"unknown screen `{kind}`; allowed: {', '.join(SCREENS)}.")
-    scenario, changes, _ = SCREENS[kind]
-    base = (config or Configuration()).replace(**changes)
-    variants = sample_variants(base, count, seed, ranges)  # type: ignore[arg-type]
-    if scenario is Scenario.HIDDEN:
-        rng = np.random.default_rng(seed + 1000)
-        variants = [v.replace(actuator_time_constant=float(rng.uniform(0.05, 0.3)))
-                    for v in variants]
-    rows = []
-    for variant, run in zip(variants, run_variants(variants, scenario, base.final_time)):
-        audit = audit_plant(scenario=scenario, thresholds=thresholds, trajectory=run)
-        rows.append(ScreenRow(
-            {name: getattr(variant, name) for name in
-             ("x0", "reference_amplitude", "reference_frequency", "theta1", "theta2",
-              "noise_amplitude", "actuator_time_constant")},
-            audit.conclusion, audit.failed_assumptions,
-            {m.name: m.value for m in audit.monitors},
-            variant.feedback_gain * variant.actuator_time_constant
-            if scenario is Scenario.HIDDEN else 0.0))
-    return rows

@@ -1,4 +1,4 @@
-"""Online monitors of the model class: what a running loop can measure (Sections 10, 11).
+"""Identification in the loop: what a running loop can measure (Sections 10, 11).
 
 The audit needs to tell apart three things that all make the tracking error
 nonzero: the estimates' own error (the adaptive loop is still learning), an
@@ -6,8 +6,8 @@ unmodelled *dynamic* in the input channel (the hidden actuator of Section 11), a
 an *exogenous* input outside the model (a disturbance, sensor noise, a term outside
 the basis).  A prediction error ``x' - theta_hat^T phi - u_c`` mixes all three.
 
-Identification in the loop, from measured signals only
--------------------------------------------------------
+From measured signals only
+--------------------------
 The monitor does not use ``theta_hat`` at all.  Over a trailing window it fits the
 plant's own equation, extended by a first-order actuator lag,
 
@@ -39,45 +39,23 @@ In the matched plant without noise (M1) holds exactly with ``tau = 0`` and
 The window is one reference period ``2 pi / omega`` ending at the run's end (or at
 ``end``), after a settling time: a shorter window would read the reference's own
 periodic wobble as a trend.
-
-Thresholds
-----------
-The exogenous-residual and drift thresholds are calibrated on randomized *matched*
-plants (:func:`calibrate_monitors`): the largest value over ``n`` variants times a
-margin.  For exchangeable variants, a new matched plant exceeds the largest of ``n``
-values with probability at most ``1/(n + 1)``; the margin makes it smaller.  That
-is the stated false-alarm rate.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass
 
 import numpy as np
 
-from adaptive_audit.configuration import Configuration, Scenario
+from adaptive_audit.configuration import Configuration
 from adaptive_audit.models import regressor
-from adaptive_audit.simulate import Trajectory, simulate_batch
+from adaptive_audit.simulate import Trajectory
 
-__all__ = [
-    "FILTER_BANDWIDTH",
-    "SETTLING_TIME",
-    "PlantIdentification",
-    "VariantRanges",
-    "MonitorCalibration",
-    "causal_filter",
-    "monitor_window",
-    "identify_plant",
-    "estimate_drift",
-    "sample_variants",
-    "calibrate_monitors",
-    "truncate",
-    "audit_horizon",
-    "run_variants",
-    "filtered_prediction_error",
-]
+__all__ = ["FILTER_BANDWIDTH", "SETTLING_TIME", "PlantIdentification", "causal_filter",
+           "monitor_window", "audit_horizon", "window_samples", "identify_plant",
+           "estimate_drift", "filtered_prediction_error"]
 
 #: ``lambda`` of the monitor filter ``lambda^2/(s + lambda)^2`` [rad/s]: above the
 #: reference band (``omega <= 1``), below the sensor noise (50 rad/s).
@@ -171,19 +149,11 @@ class PlantIdentification:
     excitation: float
 
 
-def truncate(run: Trajectory, end: float) -> Trajectory:
-    """Return ``run`` cut at the first sample at or after ``end`` [s].
 
-    The result is what a run that stopped there would be: the loop is causal.
-    """
-    if end >= run.time[-1] - 1e-12:
-        return run
-    count = min(int(np.searchsorted(run.time, end - 1e-9)) + 1, len(run.time))
-    cfg = run.config.replace(final_time=float(run.time[count - 1]))
-    diverged = run.diverged and run.divergence_time is not None and run.divergence_time <= end
-    return Trajectory(run.scenario, cfg, run.time[:count], run.x[:count], run.z[:count],
-                      run.theta_hat[:count], diverged,
-                      run.divergence_time if diverged else None, run.status, run.message)
+
+def window_samples(run: Trajectory, start: float) -> np.ndarray:
+    """Mask of the finite samples of ``run`` at or after ``start`` [s] (a monitor window)."""
+    return run.finite & (run.time >= start - 1e-9)
 
 
 def identify_plant(run: Trajectory, *, window: float | None = None,
@@ -235,7 +205,7 @@ def identify_plant(run: Trajectory, *, window: float | None = None,
     instruments = np.stack([smooth(phi_r[0]), smooth(phi_r[1]), rate(phi_r[0]),
                             rate(phi_r[1])], axis=1)
 
-    inside = run.time >= start - 1e-9
+    inside = window_samples(run, start)
     y, g, z = target[inside], columns[inside], instruments[inside]
     projected = z @ np.linalg.lstsq(z, g, rcond=None)[0]            # two-stage LS
     beta = np.linalg.lstsq(projected, y, rcond=None)[0]
@@ -263,7 +233,7 @@ def estimate_drift(run: Trajectory, start: float) -> float:
     estimates' slopes have different units, and ``Gamma^-1`` is the weight ``V``
     gives them (Section 4).  ``NaN`` if fewer than two finite samples lie there.
     """
-    mask = run.finite & (run.time >= start - 1e-9)
+    mask = window_samples(run, start)
     if mask.sum() < 2:
         return math.nan
     slopes = np.polyfit(run.time[mask], run.theta_hat[mask], 1)[0]
@@ -273,154 +243,6 @@ def estimate_drift(run: Trajectory, start: float) -> float:
             total += slope_value**2 / gamma
     return float(math.sqrt(total))
 
-
-@dataclass(frozen=True)
-class VariantRanges:
-    """Ranges of the randomized plants a calibration or a screen draws from.
-
-    Uniform draws; every variant stays inside the model class unless the screen
-    adds an actuator or a disturbance.  ``noise`` is the sensor-noise RMS range.
-    """
-
-    x0: tuple[float, float] = (-0.5, 0.5)
-    reference_amplitude: tuple[float, float] = (0.3, 1.0)
-    reference_frequency: tuple[float, float] = (0.3, 1.0)
-    theta1: tuple[float, float] = (0.5, 1.2)
-    theta2: tuple[float, float] = (-0.6, -0.2)
-    noise_amplitude: tuple[float, float] = (0.0, 0.002)
-
-    def __post_init__(self) -> None:
-        for name in ("x0", "reference_amplitude", "reference_frequency", "theta1", "theta2",
-                     "noise_amplitude"):
-            low, high = getattr(self, name)
-            if not (math.isfinite(low) and math.isfinite(high) and low <= high):
-                raise ValueError(f"range `{name}` must be two finite numbers, low <= high; "
-                                 f"got {(low, high)!r}.")
-        if self.reference_frequency[0] <= 0 or self.reference_amplitude[0] <= 0:
-            raise ValueError("the reference's amplitude and frequency ranges must be positive.")
-        if self.noise_amplitude[0] < 0:
-            raise ValueError("the noise range must be >= 0.")
-
-
-#: Noise seeds the variants cycle through (each batch shares one).
-_NOISE_SEEDS = 4
-
-
-def sample_variants(config: Configuration, count: int, seed: int,
-                    ranges: VariantRanges | None = None,
-                    **changes: float) -> list[Configuration]:
-    """Draw ``count`` randomized variants of ``config`` (with ``changes`` applied).
-
-    Each variant's horizon is long enough for its own monitor window; the
-    variants share the longest, and :func:`truncate` cuts each back to its own.
-    """
-    if not (isinstance(count, int) and count >= 1):
-        raise ValueError(f"`count` must be a positive integer; got {count!r}.")
-    bounds = ranges or VariantRanges()
-    rng = np.random.default_rng(seed)
-    horizon = max(config.final_time, SETTLING_TIME + 2 * math.pi / bounds.reference_frequency[0])
-    variants = []
-    for index in range(count):
-        draw = {name: float(rng.uniform(*getattr(bounds, name)))
-                for name in ("x0", "reference_amplitude", "reference_frequency", "theta1",
-                             "theta2", "noise_amplitude")}
-        variants.append(config.replace(final_time=horizon, noise_seed=index % _NOISE_SEEDS,
-                                       **draw, **changes))
-    return variants
-
-
-def run_variants(variants: Sequence[Configuration], scenario: Scenario | str,
-                 final_time: float = 20.0) -> list[Trajectory]:
-    """Simulate variants (batched by noise seed), each cut to its own audit horizon.
-
-    A variant's horizon is ``final_time``, or longer when its reference period
-    needs it (:func:`audit_horizon`).
-    """
-    scenario = Scenario.parse(scenario)
-    runs: list[Trajectory | None] = [None] * len(variants)
-    groups: dict[int, list[int]] = {}
-    for index, variant in enumerate(variants):
-        groups.setdefault(variant.noise_seed, []).append(index)
-    for members in groups.values():
-        for index, run in zip(members, simulate_batch([variants[i] for i in members],
-                                                      scenario)):
-            own = audit_horizon(variants[index].replace(final_time=final_time))
-            runs[index] = truncate(run, own)
-    return [run for run in runs if run is not None]
-
-
-@dataclass(frozen=True)
-class MonitorCalibration:
-    """Thresholds calibrated on randomized matched plants, with the values behind them.
-
-    Attributes
-    ----------
-    count, seed, margin
-        How many variants, the random seed, and the factor on the largest value.
-    ranges : VariantRanges
-    unexplained, drift, lag_ratio : tuple of float
-        Each variant's monitor values.
-    unexplained_threshold, drift_threshold : float
-        ``margin * max`` over the variants.
-    lag_spread : float
-        ``margin * max |k tau_hat|`` over the variants: the lag the monitor reads in
-        plants that have none.  The actuator rule ``k tau_hat > 0.1`` is only
-        resolvable when this is below 0.1.
-    false_alarm_bound : float
-        ``1 / (count + 1)``, the largest probability that a new matched variant
-        flags a calibrated monitor.
-    """
-
-    count: int
-    seed: int
-    margin: float
-    ranges: VariantRanges
-    unexplained: tuple[float, ...]
-    drift: tuple[float, ...]
-    lag_ratio: tuple[float, ...]
-    unexplained_threshold: float
-    drift_threshold: float
-    lag_spread: float
-    false_alarm_bound: float
-    variants: tuple[dict[str, float], ...] = field(default=(), repr=False)
-
-
-def calibrate_monitors(config: Configuration | None = None, *, count: int = 20,
-                       seed: int = 0, margin: float = 1.5,
-                       ranges: VariantRanges | None = None) -> MonitorCalibration:
-    """Calibrate the exogenous-residual and drift thresholds on matched plants.
-
-    Draws ``count`` matched variants of ``config`` (:func:`sample_variants`), runs
-    each, reads its monitors over its own window, and sets each threshold to
-    ``margin`` times the largest value.
-
-    Raises
-    ------
-    ValueError
-        If ``margin < 1`` or ``count < 1``.
-    """
-    if not (isinstance(margin, (int, float)) and math.isfinite(margin) and margin >= 1):
-        raise ValueError(f"`margin` must be a number >= 1; got {margin!r}.")
-    base = (config or Configuration()).replace(disturbance_amplitude=0.0)
-    variants = sample_variants(base, count, seed, ranges)
-    runs = run_variants(variants, Scenario.MATCHED, base.final_time)
-    readings = [identify_plant(run) for run in runs]
-    drifts = [estimate_drift(run, reading.start) for run, reading in zip(runs, readings)]
-    unexplained = tuple(r.unexplained for r in readings)
-    lag = tuple(r.lag_ratio for r in readings)
-    rows = tuple({name: getattr(v, name) for name in
-                  ("x0", "reference_amplitude", "reference_frequency", "theta1", "theta2",
-                   "noise_amplitude")} for v in variants)
-    return MonitorCalibration(
-        count, seed, float(margin), ranges or VariantRanges(), unexplained, tuple(drifts),
-        lag, margin * float(np.nanmax(unexplained)), margin * float(np.nanmax(drifts)),
-        margin * float(np.nanmax(np.abs(lag))), 1.0 / (count + 1), rows)
-
-
-def calibrated(thresholds: object, calibration: MonitorCalibration) -> object:
-    """Return ``thresholds`` (an ``AuditThresholds``) with the calibrated values."""
-    return replace(thresholds, unexplained_residual=calibration.unexplained_threshold,
-                   drift=calibration.drift_threshold)
 
 
 def filtered_prediction_error(run: Trajectory,

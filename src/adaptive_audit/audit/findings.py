@@ -1,0 +1,117 @@
+"""What a structural audit holds: Section 10's questions, Section 3's assumptions, the verdict.
+
+An audit (:class:`StructuralAudit`) answers the seven :data:`QUESTIONS` (each an
+:class:`AuditAnswer` with the figures behind it), reads the monitors (each a
+:class:`MonitorReading`, online or simulation-only) and concludes with a
+:class:`Verdict` that names the failed :data:`ASSUMPTIONS`.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+
+from adaptive_audit.audit.budget import LyapunovBudget
+from adaptive_audit.audit.thresholds import AuditThresholds
+from adaptive_audit.configuration import Configuration, Scenario
+from adaptive_audit.monitors import PlantIdentification
+from adaptive_audit.simulate import Trajectory
+
+__all__ = ["QUESTIONS", "ASSUMPTIONS", "Verdict", "MonitorReading", "AuditAnswer",
+           "StructuralAudit"]
+
+#: The seven questions of Section 10, in the lesson's order.
+QUESTIONS = (
+    "Which plant functions are known exactly, and which coefficients are unknown?",
+    "Where does every uncertain term enter the state equations?",
+    "Which identity produces the parameter-error regressor in the Lyapunov derivative?",
+    "What residual remains after the adaptive cancellation?",
+    "What bound is assumed for that residual, and over what state domain?",
+    "What prevents actuator saturation, hidden dynamics, or noise from invalidating "
+    "the proof?",
+    "What is monitored online to detect departure from the assumed model class?",
+)
+
+#: Section 3's eight structural assumptions, numbered as in the lesson.
+ASSUMPTIONS = (
+    "Known relative degree",
+    "Known control direction",
+    "Nonvanishing input effectiveness",
+    "Matched uncertainty or recursive strict-feedback structure",
+    "Usable parameterization",
+    "Minimum-phase or stable internal dynamics",
+    "Availability of required signals",
+    "Validity domain",
+)
+
+
+class Verdict(enum.StrEnum):
+    """The audit's conclusion for one plant."""
+
+    JUSTIFIED = "justified"
+    ROBUST = "robust modification needed"
+    REVISE = "revise the model class"
+
+
+
+@dataclass(frozen=True)
+class MonitorReading:
+    """One piece of evidence: its value, threshold, whether it flagged, and its source.
+
+    ``online`` is True when a running loop can compute it from its own signals;
+    False when it needs what only a simulation knows.
+    """
+
+    name: str
+    value: float
+    threshold: float
+    flagged: bool
+    meaning: str
+    units: str = ""
+    online: bool = True
+
+
+@dataclass(frozen=True)
+class AuditAnswer:
+    """The answer to one of the seven questions, with the figures behind it."""
+
+    number: int
+    question: str
+    answer: str
+    evidence: dict[str, float | bool | str] = field(default_factory=dict)
+
+
+
+@dataclass(frozen=True, eq=False)
+class StructuralAudit:
+    """The audit of one plant."""
+
+    scenario: Scenario
+    config: Configuration
+    thresholds: AuditThresholds
+    answers: tuple[AuditAnswer, ...]
+    monitors: tuple[MonitorReading, ...]
+    conclusion: Verdict
+    reasons: tuple[str, ...]
+    failed_assumptions: tuple[int, ...]
+    identification: PlantIdentification
+    budget: LyapunovBudget
+    simulation_evidence: tuple[MonitorReading, ...]
+    trajectory: Trajectory = field(repr=False)
+    notes: tuple[str, ...] = ()
+
+    @property
+    def justified(self) -> bool:
+        """Whether no online monitor flagged."""
+        return self.conclusion is Verdict.JUSTIFIED
+
+    @property
+    def verdict(self) -> str:
+        """One sentence: the conclusion and why."""
+        if self.conclusion is Verdict.JUSTIFIED:
+            return "The adaptive design is justified for this plant: no online monitor flags."
+        if self.conclusion is Verdict.ROBUST:
+            return ("The model class holds, but " + "; ".join(self.reasons)
+                    + ": the design needs a stated residual bound and a robust modification "
+                    "(Section 5).")
+        return "Revise the model class: " + "; ".join(self.reasons) + "."
