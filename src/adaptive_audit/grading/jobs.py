@@ -1,0 +1,257 @@
+"""One submission's job: run its notebooks, each in a fresh sandboxed kernel.
+
+A job is what a grading slot does for one submission, on this machine or on a
+cluster's worker (:mod:`~adaptive_audit.grading.cluster`): for each notebook, write the
+variant into its ``parameters`` cell, start :mod:`~adaptive_audit.grading.worker`
+(outside the sandbox; it starts the kernel inside), wait at most what is left of the
+submission's time limit, and read back the extracted answers as data.  Nothing here
+judges: the answers go back to the grader, which holds the hidden checks.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import dataclasses
+import fcntl
+import json
+import os
+import resource
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import nbformat
+
+from adaptive_audit.grading import confine, sandbox, schema
+from adaptive_audit.grading.settings import GradeSettings
+
+__all__ = ["JobContext", "run_notebook", "run_notebooks", "failure", "kernel_slot",
+           "WORKER_MEMORY_MB", "MAX_WORKER_FILE", "MAX_SLOTS"]
+
+#: Address-space limit of the worker (the Jupyter client, outside the sandbox) [MiB].
+WORKER_MEMORY_MB = 3072
+#: Largest worker log and result file the grader reads [bytes].
+MAX_WORKER_FILE = 8_000_000
+#: Kernel slots one machine has: each running kernel holds one, and under root its
+#: uid is ``sandbox.KERNEL_UID_BASE + slot``.
+MAX_SLOTS = 256
+
+
+def failure(status: str, message: str) -> dict[str, Any]:
+    return {"status": status, "message": message, "cell_errors": [], "figures": [],
+            "truncated": False, "answers": None}
+
+
+def _tail(path: Path) -> str:
+    """The last line of a file the grader wrote (at most its last 4 kB)."""
+    with contextlib.suppress(OSError), open(path, "rb") as stream:
+        stream.seek(max(0, os.fstat(stream.fileno()).st_size - 4096))
+        lines = stream.read().decode("utf-8", "replace").strip().splitlines()
+        return lines[-1][:200] if lines else "no output"
+    return "no output"
+
+
+def _limit_worker() -> None:
+    # the soft limit only: the kernel's own limit (set by confine) may be higher
+    limit = WORKER_MEMORY_MB * 1024 * 1024
+    resource.setrlimit(resource.RLIMIT_AS, (limit, resource.getrlimit(resource.RLIMIT_AS)[1]))
+    # end with the process that started it (a cluster worker killed mid-job leaves no
+    # orphan; bubblewrap's --die-with-parent takes the kernel with it)
+    if _PRCTL is not None:
+        _PRCTL(_PR_SET_PDEATHSIG, int(signal.SIGKILL))
+
+
+_PR_SET_PDEATHSIG = 1
+try:  # looked up here, not in the child between fork and exec
+    _PRCTL = ctypes.CDLL(None, use_errno=True).prctl
+except (OSError, AttributeError):
+    _PRCTL = None
+
+
+@dataclass(frozen=True)
+class JobContext:
+    """What every job of a run shares."""
+
+    settings: GradeSettings
+    sandboxed: bool
+    stage: Path | None
+    scratch: Path
+    requests: Any
+
+
+def run_notebook(raw: bytes, variant: dict[int, dict[str, float]], context: JobContext,
+                  slot: int, seconds: float) -> dict[str, Any]:
+    """Run one notebook's bytes as a job: worker outside, kernel inside the sandbox."""
+    from adaptive_audit.exercises import extraction
+    from adaptive_audit.grading.assign import set_parameters
+
+    settings = context.settings
+    source = nbformat.reads(raw.decode("utf-8"), as_version=4)
+    with contextlib.suppress(ValueError):  # no parameters cell: the notebook's own values
+        set_parameters(source, variant)
+    job = Path(tempfile.mkdtemp(dir=context.scratch, prefix="job-"))
+    runtime = job / "runtime"
+    runtime.mkdir()
+    runtime.chmod(0o755)  # the kernel's uid reads its connection file here
+    cwd = job / "cwd"
+    cwd.mkdir()
+    nbformat.write(source, job / "submission.ipynb")
+    uid = sandbox.KERNEL_UID_BASE + slot if os.geteuid() == 0 and context.sandboxed else None
+    limits = confine.Limits(memory_mb=settings.memory_mb, processes=settings.processes,
+                            tmpfs_mb=settings.tmpfs_mb, uid=uid)
+    cgroup = confine.make_cgroup(f"adaptive-audit-{job.name}", limits)
+    request = {"cell_timeout": settings.cell_timeout, "sandboxed": context.sandboxed,
+               "extraction": Path(extraction.__file__).read_text("utf-8"),
+               "problems": context.requests(variant), "cwd": str(cwd),
+               "runtime": str(runtime),
+               "limits": dataclasses.asdict(limits), "kernel_uid": uid,
+               "cgroup": dataclasses.asdict(cgroup) if cgroup else None,
+               "kernel_wrapper": sandbox.kernel_command(
+                   [], stage=context.stage, runtime=runtime, slot=slot,
+                   tmpfs_mb=settings.tmpfs_mb) if context.sandboxed else []}
+    (job / "request.json").write_text(json.dumps(request), encoding="utf-8")
+    argv = [sys.executable, "-m", "adaptive_audit.grading.worker", str(job)]
+    if context.sandboxed:
+        argv = sandbox.worker_command(argv)
+    environment = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}
+    environment.update({"JUPYTER_RUNTIME_DIR": str(runtime), "JUPYTER_PLATFORM_DIRS": "1",
+                        "PYDEVD_DISABLE_FILE_VALIDATION": "1", "PYTHONDONTWRITEBYTECODE": "1"})
+    if not context.sandboxed:  # the kernel inherits the worker's environment: keep it small
+        environment = {k: v for k, v in environment.items()
+                       if k in ("PATH", "LANG", "LC_ALL", "JUPYTER_RUNTIME_DIR",
+                                "OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE", "VIRTUAL_ENV",
+                                "PYDEVD_DISABLE_FILE_VALIDATION", "PYTHONDONTWRITEBYTECODE",
+                                "JUPYTER_PLATFORM_DIRS")}
+        environment.update({"HOME": str(cwd), "MPLCONFIGDIR": str(cwd / ".matplotlib"),
+                            "IPYTHONDIR": str(cwd / ".ipython")})
+    try:
+        with open(job / "worker.log", "wb") as log:
+            process = subprocess.Popen(argv, cwd=job, env=environment,
+                                       stdin=subprocess.DEVNULL, stdout=log, stderr=log,
+                                       start_new_session=True, preexec_fn=_limit_worker)
+            try:
+                process.wait(timeout=max(seconds, 1.0))
+            except subprocess.TimeoutExpired:
+                with contextlib.suppress(OSError):
+                    os.killpg(process.pid, signal.SIGKILL)
+                process.wait()
+                return failure("timeout", f"the submission ran longer than "
+                                f"{settings.timeout:g} s in all")
+        result_file = job / "result.json"
+        if not result_file.is_file():
+            oom = cgroup.oom_kills() if cgroup else 0
+            return failure("memory" if oom else "kernel-died",
+                            f"the grading process ended without a result (exit "
+                            f"{process.returncode}: {_tail(job / 'worker.log')})")
+        if result_file.stat().st_size > MAX_WORKER_FILE:
+            return failure("output-limit", "the notebook's result was too large to read")
+        try:
+            data = json.loads(result_file.read_text(encoding="utf-8"))
+        except (ValueError, RecursionError):
+            data = {}
+        from adaptive_audit.grading.worker import MAX_FIGURE_BYTES, MAX_FIGURES
+
+        result = schema.clean_result(data, MAX_FIGURES, MAX_FIGURE_BYTES)
+        result["answers"] = schema.parse_answers(result.pop("answers_text"),
+                                                 context.requests(variant))
+        if result["status"] == "executed" and result["answers"] is None:
+            result.update(status="extraction-failed",
+                          message="the answers could not be read back")
+        return result
+    finally:
+        if cgroup is not None:
+            cgroup.remove()
+        shutil.rmtree(job, ignore_errors=True)
+
+
+def run_notebooks(notebooks: Sequence[tuple[str, bytes]],
+                  variant: dict[int, dict[str, float]], context: JobContext,
+                  slot: int) -> list[dict[str, Any]]:
+    """Run a submission's notebooks in turn, within its one time limit.
+
+    Parameters
+    ----------
+    notebooks : sequence of (str, bytes)
+        Each notebook's printable name and its bytes, as read by the grader.
+    variant : dict
+        The student's parameters, written into each ``parameters`` cell.
+    context : JobContext
+        The run's settings, sandbox state, staged package, scratch folder and requests.
+    slot : int
+        The kernel slot this job holds (:func:`kernel_slot`).
+
+    Returns
+    -------
+    list of dict
+        One part per notebook: its status, message, cell errors, figures and the
+        extracted answers (``None`` where none came back), with ``notebook`` its name.
+    """
+    started = time.perf_counter()
+    parts = []
+    for name, raw in notebooks:
+        left = context.settings.timeout - (time.perf_counter() - started)
+        if left <= 0:
+            part = failure("timeout", f"the submission ran longer than "
+                           f"{context.settings.timeout:g} s in all")
+        else:
+            part = run_notebook(raw, variant, context, slot, left)
+        part["notebook"] = name
+        parts.append(part)
+    return parts
+
+
+def _slot_folder() -> Path:
+    """The folder of the slot locks: this user's own, mode 0700 (refused otherwise)."""
+    folder = Path(tempfile.gettempdir()) / f"adaptive-audit-slots-{os.geteuid()}"
+    with contextlib.suppress(FileExistsError):
+        folder.mkdir(mode=0o700)
+    info = folder.lstat()
+    if not folder.is_dir() or folder.is_symlink() or info.st_uid != os.geteuid() or \
+            info.st_mode & 0o077:
+        raise RuntimeError(f"{folder}: the kernel slots' lock folder must be a folder of "
+                           f"uid {os.geteuid()} with mode 0700")
+    return folder
+
+
+@contextlib.contextmanager
+def kernel_slot(wait: float = 3600.0) -> Iterator[int]:
+    """Hold one of this machine's kernel slots while the job runs.
+
+    Slots are ``flock`` locks on files in one folder, so every grading process on the
+    machine (a local batch's threads, several Dask workers, two batches at once)
+    gets a different slot, and no two running kernels share a uid.  A lock is
+    released when its holder ends, however it ends.
+
+    Raises
+    ------
+    RuntimeError
+        If no slot comes free within ``wait`` seconds.
+    """
+    folder = _slot_folder()
+    deadline = time.monotonic() + wait
+    while True:
+        for slot in range(MAX_SLOTS):
+            descriptor = os.open(folder / f"slot-{slot}", os.O_RDWR | os.O_CREAT |
+                                 os.O_NOFOLLOW, 0o600)
+            try:
+                fcntl.flock(descriptor, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                os.close(descriptor)
+                continue
+            try:
+                yield slot
+            finally:
+                os.close(descriptor)
+            return
+        if time.monotonic() > deadline:
+            raise RuntimeError(f"all {MAX_SLOTS} kernel slots of this machine stayed taken "
+                               f"for {wait:g} s")
+        time.sleep(0.2)

@@ -1,0 +1,238 @@
+"""Grading on a Dask cluster: the same gradebook as a local run, and a worker killed.
+
+The cluster is real: a ``LocalCluster`` of two worker processes (``--scheduler
+local:2``), or a ``dask scheduler`` and a ``dask worker --nworkers 2`` started here as
+processes, with the scheduler's ``allowed-failures`` set as the cluster module's
+docstring tells an instructor to.  Expected scores are the local run's, and Problem
+2's 7 points counted by hand (see test_grading.py).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from adaptive_audit.cli import main
+from adaptive_audit.grading.cluster import ALLOWED_FAILURES, parse_scheduler
+from adaptive_audit.grading.grader import GradeSettings, grade_submissions
+from adaptive_audit.grading.roster import Student
+from hostile_corpus import GOOD_P2, notebook
+
+pytest.importorskip("distributed")
+
+SETTINGS = GradeSettings(jobs=2, timeout=120, cell_timeout=30, memory_mb=3072, pdf=False)
+#: Columns a cluster run must reproduce exactly (``seconds`` is the one left out).
+COMPARED = ("submission", "student", "name", "status", "score", "points", "problem_2",
+            "sandboxed", "message")
+
+
+def gradebook(out: Path) -> list[dict[str, str]]:
+    with open(out / "gradebook.csv", newline="") as stream:
+        return [{k: r[k] for k in COMPARED} for r in csv.DictReader(stream)]
+
+
+def make_batch(folder: Path) -> Path:
+    subs = folder / "subs"
+    subs.mkdir()
+    files = {"alice.ipynb": notebook(GOOD_P2),
+             "bob.ipynb": notebook(GOOD_P2, "1 / 0"),
+             "carol.ipynb": notebook(GOOD_P2.replace("def best_epsilon", "def best_eps")),
+             "dave.ipynb": "this is { not json",
+             "erin.ipynb": notebook(GOOD_P2, "import time\ntime.sleep(3)")}
+    for name, text in files.items():
+        (subs / name).write_text(text, encoding="utf-8")
+    return subs
+
+
+ROSTER = (Student("alice", "Alice"), Student("bob", "Bob"), Student("frank", "Frank"))
+
+
+@pytest.mark.parametrize("text, expected", [("local:2", 2), ("local:256", 256),
+                                            ("tcp://10.0.0.5:8786", "tcp://10.0.0.5:8786"),
+                                            ("scheduler.example.org:8786",
+                                             "scheduler.example.org:8786")])
+def test_scheduler_addresses_accepted(text, expected):
+    assert parse_scheduler(text) == expected
+
+
+@pytest.mark.parametrize("text", ["local:0", "local:x", "local:257", "local:", "tcp://",
+                                  "http://host", "host", "tcp://host:port", "a b:1"])
+def test_scheduler_addresses_refused(text):
+    with pytest.raises(ValueError, match=r"--scheduler .*expected local:N"):
+        parse_scheduler(text)
+
+
+def test_cli_bad_scheduler_exits_2(tmp_path, capsys):
+    subs = make_batch(tmp_path)
+    status = main(["grade", str(subs), "--out", str(tmp_path / "out"), "--scheduler",
+                   "local:0", "--quiet"])
+    err = capsys.readouterr().err
+    assert status == 2
+    assert err.strip().count("\n") == 0 and "--scheduler local:0: expected" in err
+    assert not (tmp_path / "out").exists()  # refused before anything was written
+
+
+def test_cli_unreachable_scheduler_exits_2(tmp_path, capsys):
+    subs = make_batch(tmp_path)
+    status = main(["grade", str(subs), "--out", str(tmp_path / "out"), "--scheduler",
+                   "tcp://127.0.0.1:9", "--quiet"])
+    err = capsys.readouterr().err
+    assert status == 2 and "no scheduler answered" in err and "Traceback" not in err
+
+
+@pytest.fixture(scope="module")
+def local_run(tmp_path_factory):
+    root = tmp_path_factory.mktemp("local")
+    subs = make_batch(root)
+    grade_submissions(subs, root / "out", SETTINGS, roster=ROSTER)
+    return subs, gradebook(root / "out")
+
+
+def test_local_cluster_grades_like_a_local_run(local_run, tmp_path):
+    subs, expected = local_run
+    lines: list[str] = []
+    run = grade_submissions(subs, tmp_path / "out", SETTINGS, roster=ROSTER,
+                            progress=lines.append, scheduler="local:2")
+    assert gradebook(tmp_path / "out") == expected
+    by_student = {r["student"]: r for r in expected}
+    # the local run itself is right: the expected rows are not vacuous
+    assert by_student["alice"]["status"] == "graded" and by_student["alice"]["problem_2"] == "7"
+    assert by_student["bob"]["status"] == "graded-with-errors"
+    assert by_student["carol"]["status"] == "missing-answers"
+    assert by_student["dave"]["status"] == "invalid-notebook"
+    assert by_student["frank"]["status"] == "no-submission"
+    assert len(run.records) == 6
+    assert any(line.startswith("cluster: 2 worker(s) at tcp://127.0.0.1:") and
+               "dashboard: http://127.0.0.1:" in line for line in lines), lines
+    assert any(line.startswith("[5/5]") for line in lines)
+    for path in (tmp_path / "out" / "results").glob("*.json"):
+        json.loads(path.read_text())
+
+
+# -- a cluster of processes, and a worker killed ----------------------------------------
+
+
+def _children(pid: int) -> list[int]:
+    found = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid:
+                found.append(int(entry.name))
+    return found
+
+
+def _cmdline(pid: int) -> str:
+    try:
+        return (Path("/proc") / str(pid) / "cmdline").read_bytes().replace(b"\0", b" ").decode()
+    except OSError:
+        return ""
+
+
+def _busy_workers(nanny_root: int) -> list[int]:
+    """Dask worker processes below ``nanny_root`` that are running a grading job."""
+    busy = []
+    stack = [nanny_root]
+    while stack:
+        pid = stack.pop()
+        children = _children(pid)
+        if "adaptive_audit.grading.worker" not in _cmdline(pid) and any(
+                "adaptive_audit.grading.worker" in _cmdline(c) for c in children):
+            busy.append(pid)
+        stack += [c for c in children if "adaptive_audit.grading.worker" not in _cmdline(c)]
+    return busy
+
+
+@pytest.fixture
+def process_cluster(tmp_path):
+    file = tmp_path / "scheduler.json"
+    environment = {**os.environ,
+                   "DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": str(ALLOWED_FAILURES)}
+    scheduler = subprocess.Popen(
+        [sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+         "--port", "0", "--dashboard-address", "127.0.0.1:0", "--scheduler-file", str(file)],
+        env=environment, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        start_new_session=True)
+    deadline = time.monotonic() + 60
+    while not file.is_file() and time.monotonic() < deadline:
+        time.sleep(0.2)
+    address = json.loads(file.read_text())["address"]
+    workers = subprocess.Popen(
+        [sys.executable, "-m", "distributed.cli.dask_worker", address, "--nworkers", "2",
+         "--nthreads", "1", "--no-dashboard"], env=environment, stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL, start_new_session=True)
+    try:
+        yield address, workers.pid
+    finally:
+        for process in (workers, scheduler):
+            os.killpg(process.pid, signal.SIGKILL)
+            process.wait()
+
+
+def _kill_busy_worker(root: int, times: int, stop: threading.Event) -> list[int]:
+    """Kill a worker that is running a job, ``times`` times; return the pids killed."""
+    killed: list[int] = []
+    while len(killed) < times and not stop.is_set():
+        busy = [pid for pid in _busy_workers(root) if pid not in killed]
+        if busy:
+            time.sleep(0.5)  # the job is under way
+            os.kill(busy[0], signal.SIGKILL)
+            killed.append(busy[0])
+        time.sleep(0.1)
+    return killed
+
+
+def test_a_killed_worker_loses_no_submission(local_run, process_cluster, tmp_path):
+    subs, expected = local_run
+    address, root = process_cluster
+    stop = threading.Event()
+    killed: list[int] = []
+    killer = threading.Thread(target=lambda: killed.extend(_kill_busy_worker(root, 1, stop)))
+    killer.start()
+    try:
+        grade_submissions(subs, tmp_path / "out", SETTINGS, roster=ROSTER, scheduler=address)
+    finally:
+        stop.set()
+        killer.join()
+    assert len(killed) == 1, "no worker was caught running a job"
+    # every row is there and the same: the killed worker's submission was rerun
+    assert gradebook(tmp_path / "out") == expected
+
+
+def test_a_worker_killed_twice_is_recorded(process_cluster, tmp_path):
+    address, root = process_cluster
+    subs = tmp_path / "subs"
+    subs.mkdir()
+    (subs / "slow.ipynb").write_text(notebook(GOOD_P2, "import time\ntime.sleep(10)"))
+    stop = threading.Event()
+    killed: list[int] = []
+    killer = threading.Thread(target=lambda: killed.extend(
+        _kill_busy_worker(root, ALLOWED_FAILURES + 1, stop)))
+    killer.start()
+    try:
+        run = grade_submissions(subs, tmp_path / "out", SETTINGS, scheduler=address)
+    finally:
+        stop.set()
+        killer.join()
+    assert len(killed) == ALLOWED_FAILURES + 1
+    (row,) = run.records
+    assert row["status"] == "worker-died" and row["score"] == 0
+    assert "died 2 time(s)" in row["message"]
+    stored = json.loads((tmp_path / "out" / "results" / "slow.ipynb.json").read_text())
+    assert stored["status"] == "worker-died"
+    # a rerun grades it again: a worker's death is not kept as the submission's result
+    again = grade_submissions(subs, tmp_path / "out", SETTINGS, scheduler=address)
+    assert again.skipped == 0
+    assert again.records[0]["status"] == "graded" and again.records[0]["score"] == 7
