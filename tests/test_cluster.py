@@ -236,3 +236,33 @@ def test_a_worker_killed_twice_is_recorded(process_cluster, tmp_path):
     again = grade_submissions(subs, tmp_path / "out", SETTINGS, scheduler=address)
     assert again.skipped == 0
     assert again.records[0]["status"] == "graded" and again.records[0]["score"] == 7
+
+
+# -- sweeps ------------------------------------------------------------------------------
+
+
+def test_a_sweep_on_the_cluster_is_the_local_sweep_to_the_last_bit():
+    import numpy as np
+    from distributed import Client, LocalCluster
+
+    from adaptive_audit.configuration import Configuration
+    from adaptive_audit.sweeps import METRIC_NAMES, sweep_grid
+
+    # no adaptation and a quadratic term: from x0 above about k/theta2 the state escapes
+    base = Configuration(final_time=3.0, theta2=1.0, gamma1=0.0, gamma2=0.0,
+                         reference_amplitude=0.0)
+    axes = {"x0": [0.2, 1.0, 2.0, 3.0, 4.0], "feedback_gain": [1.0, 3.0]}
+    local = sweep_grid(base, "hidden", axes, chunk_size=3)
+    seen: list[tuple[int, int]] = []
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=None, host="127.0.0.1") as cluster, \
+            Client(cluster) as client:
+        remote = sweep_grid(base, "hidden", axes, chunk_size=3, client=client,
+                            progress=lambda done, total: seen.append((done, total)))
+    assert remote.shape == local.shape == (5, 2)
+    for name in (*METRIC_NAMES, "theta_hat_final"):
+        assert np.array_equal(getattr(remote, name), getattr(local, name), equal_nan=True), name
+    assert remote.configurations == local.configurations
+    assert seen[-1] == (10, 10) and len(seen) == 4  # four chunks: 3 + 3 + 3 + 1
+    # the grid is not vacuous: some members diverge and some do not
+    assert local.diverged.any() and not local.diverged.all()

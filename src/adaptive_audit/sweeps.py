@@ -13,6 +13,7 @@ import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -26,7 +27,7 @@ from adaptive_audit.metrics import (
 )
 from adaptive_audit.simulate import simulate_batch
 
-__all__ = ["SweepResult", "sweep", "sweep_grid", "grid_configurations"]
+__all__ = ["SweepResult", "sweep", "sweep_grid", "grid_configurations", "chunk_metrics"]
 
 #: The per-member metrics a sweep records, in CSV column order.
 METRIC_NAMES = ("rms_error", "steady_state_error", "final_parameter_error", "drift_rate",
@@ -124,20 +125,43 @@ def grid_configurations(base: Configuration, axes: Mapping[str, Sequence[float]]
 
 def sweep(configurations: Sequence[Configuration], scenario: Scenario | str,
           *, window: float = 5.0, chunk_size: int = 256,
-          progress: Callable[[int, int], None] | None = None) -> SweepResult:
+          progress: Callable[[int, int], None] | None = None,
+          client: Any = None) -> SweepResult:
     """Simulate ``configurations`` as one batch and record each member's metrics.
 
     ``window`` [s] is the trailing window of the steady-state error and drift rate.
+    With a Dask ``client``, each chunk of ``chunk_size`` members is one task on the
+    cluster (see :func:`sweep_grid`).
     """
     return _collect(list(configurations), Scenario.parse(scenario), {},
-                    (len(configurations),), window, chunk_size, progress)
+                    (len(configurations),), window, chunk_size, progress, client)
 
 
 def sweep_grid(base: Configuration, scenario: Scenario | str,
                axes: Mapping[str, Sequence[float]], *, window: float = 5.0,
                chunk_size: int = 256,
-               progress: Callable[[int, int], None] | None = None) -> SweepResult:
+               progress: Callable[[int, int], None] | None = None,
+               client: Any = None) -> SweepResult:
     """Sweep the Cartesian grid of ``axes`` around ``base``.
+
+    Parameters
+    ----------
+    base : Configuration
+        The values of every parameter not swept.
+    scenario : Scenario or str
+        ``"matched"`` or ``"hidden"``.
+    axes : mapping of str to sequence of float
+        The swept names (``Configuration`` fields) and their values.
+    window : float
+        Trailing window of the steady-state error and drift rate [s].
+    chunk_size : int
+        Members simulated together (one :func:`simulate_batch` call).
+    progress : callable, optional
+        Called with (members done, members) after each chunk.
+    client : distributed.Client, optional
+        A Dask client: each chunk becomes one task on its cluster, and the chunks'
+        metrics are gathered in order.  The chunks are those of a local sweep, so
+        the result is the local one, to the last bit.
 
     Examples
     --------
@@ -150,28 +174,53 @@ def sweep_grid(base: Configuration, scenario: Scenario | str,
     configs, shape = grid_configurations(base, axes)
     arrays = {name: np.asarray(values, dtype=float) for name, values in axes.items()}
     return _collect(configs, Scenario.parse(scenario), arrays, shape, window, chunk_size,
-                    progress)
+                    progress, client)
+
+
+def chunk_metrics(chunk: Sequence[Configuration], scenario: Scenario, window: float,
+                  chunk_size: int) -> dict[str, list[Any]]:
+    """The metrics of one chunk of members, simulated as one batch (a cluster task)."""
+    metrics: dict[str, list[Any]] = {name: [] for name in (*METRIC_NAMES, "estimates")}
+    for trajectory in simulate_batch(list(chunk), scenario, chunk_size=chunk_size):
+        metrics["rms_error"].append(rms_tracking_error(trajectory))
+        metrics["steady_state_error"].append(steady_state_error(trajectory, window))
+        metrics["final_parameter_error"].append(final_parameter_error(trajectory))
+        metrics["drift_rate"].append(estimate_drift_rate(trajectory, window))
+        metrics["residual_bound"].append(residual_bound(trajectory))
+        metrics["diverged"].append(trajectory.diverged)
+        metrics["divergence_time"].append(
+            math.nan if trajectory.divergence_time is None else trajectory.divergence_time)
+        metrics["estimates"].append(trajectory.theta_hat_final)
+    return metrics
 
 
 def _collect(configs: list[Configuration], scenario: Scenario, axes: dict[str, np.ndarray],
              shape: tuple[int, ...], window: float, chunk_size: int,
-             progress: Callable[[int, int], None] | None) -> SweepResult:
-    metrics: dict[str, list[float]] = {name: [] for name in METRIC_NAMES}
-    estimates: list[np.ndarray] = []
-    for start in range(0, len(configs), chunk_size):
-        chunk = configs[start:start + chunk_size]
-        for trajectory in simulate_batch(chunk, scenario, chunk_size=chunk_size):
-            metrics["rms_error"].append(rms_tracking_error(trajectory))
-            metrics["steady_state_error"].append(steady_state_error(trajectory, window))
-            metrics["final_parameter_error"].append(final_parameter_error(trajectory))
-            metrics["drift_rate"].append(estimate_drift_rate(trajectory, window))
-            metrics["residual_bound"].append(residual_bound(trajectory))
-            metrics["diverged"].append(trajectory.diverged)
-            metrics["divergence_time"].append(
-                math.nan if trajectory.divergence_time is None else trajectory.divergence_time)
-            estimates.append(trajectory.theta_hat_final)
-        if progress is not None:
-            progress(min(start + chunk_size, len(configs)), len(configs))
+             progress: Callable[[int, int], None] | None, client: Any) -> SweepResult:
+    if not isinstance(chunk_size, int) or chunk_size < 1:
+        raise ValueError(f"chunk_size {chunk_size!r}: must be a whole number of at least 1.")
+    starts = range(0, len(configs), chunk_size)
+    chunks = [configs[start:start + chunk_size] for start in starts]
+    parts: list[dict[str, list[Any]]] = []
+    if client is None:
+        for start, chunk in zip(starts, chunks):
+            parts.append(chunk_metrics(chunk, scenario, window, chunk_size))
+            if progress is not None:
+                progress(min(start + chunk_size, len(configs)), len(configs))
+    else:
+        from distributed import as_completed
+
+        futures = client.map(chunk_metrics, chunks, scenario=scenario, window=window,
+                             chunk_size=chunk_size, pure=False)
+        sizes = {future: len(chunk) for future, chunk in zip(futures, chunks)}
+        done = 0
+        for future in as_completed(futures):
+            done += sizes[future]
+            if progress is not None:
+                progress(done, len(configs))
+        parts = client.gather(futures)
+    metrics = {name: [v for part in parts for v in part[name]] for name in METRIC_NAMES}
+    estimates = [v for part in parts for v in part["estimates"]]
     arrays = {name: np.asarray(values).reshape(shape) for name, values in metrics.items()}
     arrays["diverged"] = arrays["diverged"].astype(bool)
     return SweepResult(scenario=scenario, configurations=tuple(configs), axes=axes,
