@@ -126,6 +126,30 @@ def _parser() -> argparse.ArgumentParser:
                             "adaptive_audit_instructor (the hidden checks), where it is not "
                             "installed (default: the installed one)")
     grade.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+
+    lms = commands.add_parser("export", help="write a graded batch as an LMS import file "
+                                             "(Canvas, Moodle or plain CSV), and feedback "
+                                             "zips per student")
+    lms.add_argument("graded", type=Path, metavar="GRADED_DIR",
+                     help="the --out folder of `adaptive-audit grade` (only read)")
+    lms.add_argument("--format", required=True, choices=["canvas", "moodle", "csv"],
+                     help="canvas: Canvas's gradebook import; moodle: Moodle's grade import "
+                          "from CSV; csv: student_id,name,score,points,status,message")
+    lms.add_argument("--out", type=Path, required=True, metavar="FILE",
+                     help="the CSV file to write")
+    lms.add_argument("--roster", type=Path, metavar="roster.csv",
+                     help="student_id,name[,email,sis_id,section,participant_id] with a "
+                          "header; required for canvas (sis_id) and moodle (email or sis_id)")
+    lms.add_argument("--assignment", default="Chapter 18 Lesson 5 exercises", metavar="NAME",
+                     help="the assignment's name in the LMS (the grade column's header)")
+    lms.add_argument("--assignment-id", default="", metavar="N",
+                     help="Canvas's id of the assignment: the column becomes 'NAME (N)'")
+    lms.add_argument("--moodle-id", choices=["email", "idnumber"], default="email",
+                     help="the user field Moodle matches: email (roster column email) or "
+                          "idnumber (roster column sis_id); default: email")
+    lms.add_argument("--bundles", type=Path, metavar="DIR",
+                     help="also write one feedback zip per student into DIR, named for the "
+                          "LMS's upload")
     return parser
 
 
@@ -311,6 +335,35 @@ def _grade(args: argparse.Namespace) -> int:
     return 0
 
 
+def _export(args: argparse.Namespace) -> int:
+    from adaptive_audit.grading.lms import export_grades
+    from adaptive_audit.grading.roster import read_roster, roster_columns
+
+    roster, columns = (), None
+    if args.roster is not None:
+        roster, columns = read_roster(args.roster), set(roster_columns(args.roster))
+    _check_writable_file(args.out, "--out")
+    if args.bundles is not None:
+        _check_writable_directory(args.bundles, "--bundles")
+    done = export_grades(args.graded, args.out, args.format, roster=roster,
+                         roster_columns=columns, assignment=args.assignment,
+                         assignment_id=args.assignment_id, moodle_id=args.moodle_id,
+                         bundles=args.bundles)
+    absent = sum(r.status == "no-submission" for r in done.rows)
+    print(f"wrote {done.format}: {done.path} ({len(done.rows)} students, {absent} with no "
+          f"submission; out of {done.points:g} points)")
+    if done.left_out:
+        print(f"warning: {len(done.left_out)} graded student(s) not on the roster, left out: "
+              + ", ".join(done.left_out[:10]) + (" ..." if len(done.left_out) > 10 else ""))
+    if args.bundles is not None:
+        each = [p for p in done.bundles if p.name != "moodle_feedback.zip"]
+        print(f"wrote {len(each)} feedback zip(s) into {args.bundles}"
+              + (" and moodle_feedback.zip with all of them" if len(each) < len(done.bundles)
+                 else "")
+              + f"; {sum(not r.feedback for r in done.rows)} student(s) have no feedback")
+    return 0
+
+
 #: Third-party modules a command may need, and the extra that installs each.
 _EXTRA_OF = {"nbformat": "grading", "nbclient": "grading", "ipykernel": "grading",
              "jupyter_client": "grading", "sympy": "grading", "control": "ports",
@@ -325,7 +378,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         args.argv = list(sys.argv[1:] if argv is None else argv)
         handler = {"simulate": _simulate, "case-study": _case_study,
                    "compare": _compare, "report": _report, "assign": _assign,
-                   "grade": _grade}[args.command]
+                   "grade": _grade, "export": _export}[args.command]
         return handler(args)
     except ValueError as error:
         message = str(error)
