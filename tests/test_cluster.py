@@ -266,3 +266,74 @@ def test_a_sweep_on_the_cluster_is_the_local_sweep_to_the_last_bit():
     assert seen[-1] == (10, 10) and len(seen) == 4  # four chunks: 3 + 3 + 3 + 1
     # the grid is not vacuous: some members diverge and some do not
     assert local.diverged.any() and not local.diverged.all()
+
+
+# -- what a worker needs and refuses -----------------------------------------------------
+
+
+class _FakeClient:
+    def __init__(self, states):
+        self.states = states
+
+    def run(self, function):
+        return self.states
+
+
+def test_the_cluster_is_sandboxed_if_any_worker_can():
+    from adaptive_audit.grading.grader import _cluster_sandbox
+
+    able, unable = (True, "bubblewrap 0.8"), (False, "bwrap not found")
+    assert _cluster_sandbox(_FakeClient({"a": able, "b": able})) == (True, "bubblewrap 0.8")
+    sandboxed, text = _cluster_sandbox(_FakeClient({"a": able, "b": unable}))
+    assert sandboxed and "1 of 2 workers cannot" in text
+    assert _cluster_sandbox(_FakeClient({"a": unable, "b": unable})) == \
+        (False, "no worker can: bwrap not found")
+
+
+def test_a_worker_that_cannot_sandbox_refuses_a_sandboxed_run(monkeypatch, tmp_path):
+    from adaptive_audit.grading import cluster
+
+    monkeypatch.setattr(cluster, "_STATE", [cluster._WorkerState(False, "bwrap not found",
+                                                                  tmp_path, None)])
+    with pytest.raises(RuntimeError, match=r"cannot sandbox a kernel \(bwrap not found\)"):
+        cluster.run_remote([("a.ipynb", b"{}")], {}, SETTINGS, {}, require_sandbox=True)
+
+
+WORKER_WITHOUT_INSTRUCTOR = """
+import json, sys
+class Refuse:
+    def find_spec(self, name, path=None, target=None):
+        if name.split(".")[0] == "adaptive_audit_instructor":
+            raise ImportError("the instructor's package is not on this worker")
+sys.meta_path.insert(0, Refuse())
+from adaptive_audit.grading.cluster import run_remote
+from adaptive_audit.grading.settings import GradeSettings
+job = json.load(open(sys.argv[1]))
+run = run_remote([("alice.ipynb", job["notebook"].encode())], {}, GradeSettings(pdf=False),
+                 job["requests"], require_sandbox=False)
+json.dump({"parts": list(run.parts), "loaded": sorted(
+    m for m in sys.modules if m.split(".")[0] == "adaptive_audit_instructor")},
+          open(sys.argv[2], "w"))
+"""
+
+
+def test_a_worker_needs_no_instructor_material(tmp_path):
+    """The job runs with the instructor's package unimportable, and its answers judge
+    to the full 7 points on the grader's side."""
+    from adaptive_audit.grading.grader import _requests
+    from adaptive_audit.grading.judge import judge_answers
+    from adaptive_audit.grading.records import _merge
+
+    job = {"notebook": notebook(GOOD_P2), "requests": _requests({})}
+    (tmp_path / "job.json").write_text(json.dumps(job))
+    script = tmp_path / "worker.py"
+    script.write_text(WORKER_WITHOUT_INSTRUCTOR)
+    environment = {k: v for k, v in os.environ.items() if k != "ADAPTIVE_AUDIT_INSTRUCTOR"}
+    subprocess.run([sys.executable, str(script), str(tmp_path / "job.json"),
+                    str(tmp_path / "out.json")], check=True, timeout=300, env=environment)
+    done = json.loads((tmp_path / "out.json").read_text())
+    assert done["loaded"] == []
+    (part,) = done["parts"]
+    assert part["status"] == "executed" and part["notebook"] == "alice.ipynb"
+    checks = judge_answers(_merge([part]), {}, reveal=False)
+    assert sum(c["awarded"] for c in checks if c["problem"] == 2) == 7

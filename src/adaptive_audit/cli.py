@@ -125,6 +125,11 @@ def _parser() -> argparse.ArgumentParser:
                        help="the folder holding the instructor's package "
                             "adaptive_audit_instructor (the hidden checks), where it is not "
                             "installed (default: the installed one)")
+    grade.add_argument("--scheduler", metavar="ADDRESS",
+                       help="run the notebooks on a Dask cluster: local:N starts N worker "
+                            "processes here; an address (tcp://host:8786) uses a running "
+                            "scheduler's workers; --jobs is then unused (needs the "
+                            "cluster extra)")
     grade.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
 
     lms = commands.add_parser("export", help="write a graded batch as an LMS import file "
@@ -323,7 +328,7 @@ def _grade(args: argparse.Namespace) -> int:
             print(line, file=sys.stderr, flush=True)
 
     run = grade_submissions(args.submissions, args.out, settings, roster=roster,
-                            progress=progress)
+                            progress=progress, scheduler=args.scheduler)
     counts: dict[str, int] = {}
     for record in run.records:
         counts[record["status"]] = counts.get(record["status"], 0) + 1
@@ -367,7 +372,7 @@ def _export(args: argparse.Namespace) -> int:
 #: Third-party modules a command may need, and the extra that installs each.
 _EXTRA_OF = {"nbformat": "grading", "nbclient": "grading", "ipykernel": "grading",
              "jupyter_client": "grading", "sympy": "grading", "control": "ports",
-             "mathics": "ports"}
+             "mathics": "ports", "dask": "cluster", "distributed": "cluster"}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -1,0 +1,66 @@
+"""Grading on a Dask cluster: one worker against two, in the same run.
+
+Each submission is the solved ``12_more_problems`` notebook (problems 7-9), graded in
+its own sandboxed kernel on a ``LocalCluster`` worker (``--scheduler local:N``).  Both
+runs start from an empty output folder, so nothing is skipped; the cluster's start is
+timed with the run, as an instructor would see it.  Prints the speedup and the
+per-submission time a class's arithmetic needs, and writes
+``benchmarks/results/bench_cluster.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import tempfile
+import time
+from pathlib import Path
+
+import nbformat
+
+from adaptive_audit.grading.grader import GradeSettings, grade_submissions
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--submissions", type=int, default=16)
+    args = parser.parse_args()
+    solved = nbformat.read(ROOT / "solutions" / "12_more_problems.ipynb", as_version=4)
+    solved.cells = [c for c in solved.cells if "hidden-check" not in c.metadata.get("tags", [])]
+    result: dict[str, object] = {"submissions": args.submissions,
+                                 "python": platform.python_version(),
+                                 "cores": os.cpu_count(), "date": time.strftime("%Y-%m-%d")}
+    with tempfile.TemporaryDirectory() as work:
+        subs = Path(work) / "subs"
+        subs.mkdir()
+        for n in range(args.submissions):
+            nbformat.write(solved, subs / f"student{n:03d}.ipynb")
+        for workers in (1, 2):
+            started = time.perf_counter()
+            run = grade_submissions(subs, Path(work) / f"out{workers}",
+                                    GradeSettings(pdf=False), scheduler=f"local:{workers}")
+            seconds = time.perf_counter() - started
+            assert run.skipped == 0 and all(r["status"] == "graded" for r in run.records), \
+                {r["status"] for r in run.records}
+            result[f"workers{workers}_seconds"] = seconds
+            result[f"workers{workers}_per_submission"] = seconds * workers / args.submissions
+            result["sandboxed"] = run.sandboxed
+            print(f"local:{workers}: {seconds:.1f} s for {args.submissions} submissions, "
+                  f"{seconds * workers / args.submissions:.2f} worker-seconds per submission")
+    speedup = float(result["workers1_seconds"]) / float(result["workers2_seconds"])  # type: ignore[arg-type]
+    result["speedup"] = speedup
+    print(f"speedup, 2 workers against 1: {speedup:.2f}x")
+    per = float(result["workers1_per_submission"])  # type: ignore[arg-type]
+    for workers in (2, 16, 64):
+        print(f"2000 submissions on {workers} workers: about {2000 * per / workers / 60:.0f} min")
+    folder = ROOT / "benchmarks" / "results"
+    folder.mkdir(exist_ok=True)
+    (folder / "bench_cluster.json").write_text(json.dumps(result, indent=2) + "\n")
+
+
+if __name__ == "__main__":
+    main()
