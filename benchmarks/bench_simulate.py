@@ -1,10 +1,16 @@
 """Speed of the simulation library, as ratios against baselines timed in the same run.
 
-1. The case study (both scenarios, T = 20 s) through :func:`run_case_study`, against
-   a plain Python fixed-step RK4 loop written like the lesson's script (Section 12).
+1. Both scenarios of the case study (T = 20 s, the lesson's defaults), in-process: two
+   :func:`simulate` calls against a plain Python fixed-step RK4 loop written like the
+   lesson's script (Section 12).  Medians of ``--repeats`` runs, the two interleaved.
 2. A sweep over N values of the actuator time constant through the batch API
    (:func:`sweep`), against a loop of N single :func:`simulate` runs that computes
    the same metrics.
+
+With ``--before COMMIT`` (a commit of this repository, e.g. the one before the fast
+core of issue #14) the same work is also timed with that commit's ``simulate.py``,
+``models.py`` and ``controllers.py``, loaded from git, and its trajectories are
+compared with today's.
 
 Run ``python benchmarks/bench_simulate.py`` (``--configs 100`` for a quicker run).
 Results go to stdout and to ``benchmarks/results/bench_simulate.json``.
@@ -13,11 +19,19 @@ Results go to stdout and to ``benchmarks/results/bench_simulate.json``.
 from __future__ import annotations
 
 import argparse
+import datetime
 import json
 import math
+import os
 import platform
+import statistics
+import subprocess
+import sys
 import time
+import types
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import scipy
@@ -25,10 +39,17 @@ import scipy
 from adaptive_audit import (
     Configuration,
     rms_tracking_error,
-    run_case_study,
     simulate,
     sweep,
 )
+from adaptive_audit.metrics import (
+    estimate_drift_rate,
+    final_parameter_error,
+    residual_bound,
+    steady_state_error,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def lesson_style_rk4(hidden: bool, cfg: Configuration) -> float:
@@ -58,32 +79,90 @@ def lesson_style_rk4(hidden: bool, cfg: Configuration) -> float:
     return float(np.sqrt(np.mean(errors**2)))
 
 
-def best_of(repeats: int, work) -> tuple[float, object]:
-    times, result = [], None
+def load_commit(commit: str) -> types.ModuleType:
+    """``simulate.py`` of ``commit`` with its own ``models.py`` and ``controllers.py``."""
+    modules: dict[str, types.ModuleType] = {}
+    for name in ("models", "controllers", "simulate"):
+        source = subprocess.run(["git", "-C", str(ROOT), "show",
+                                 f"{commit}:src/adaptive_audit/{name}.py"],
+                                check=True, capture_output=True, text=True).stdout
+        for dependency in ("models", "controllers"):
+            source = source.replace(f"from adaptive_audit.{dependency} import",
+                                    f"from _before_{dependency} import")
+        module = types.ModuleType(f"_before_{name}")
+        sys.modules[module.__name__] = module
+        exec(compile(source, f"{commit[:7]}:{name}.py", "exec"), module.__dict__)
+        modules[name] = module
+    return modules["simulate"]
+
+
+def median_times(works: dict[str, Callable[[], Any]], repeats: int) -> dict[str, list[float]]:
+    """Time each work ``repeats`` times, interleaved, so that load from others hits all."""
+    times: dict[str, list[float]] = {name: [] for name in works}
     for _ in range(repeats):
-        start = time.perf_counter()
-        result = work()
-        times.append(time.perf_counter() - start)
-    return min(times), result
+        for name, work in works.items():
+            start = time.perf_counter()
+            work()
+            times[name].append(time.perf_counter() - start)
+    return times
+
+
+def max_difference(a: Any, b: Any) -> float:
+    largest = 0.0
+    for name in ("x", "z", "theta_hat"):
+        u, v = np.asarray(getattr(a, name)), np.asarray(getattr(b, name))
+        finite = np.isfinite(v)
+        largest = max(largest, float(np.max(np.abs(u[finite] - v[finite]), initial=0.0)))
+    return largest
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--configs", type=int, default=1000, help="sweep size (default 1000)")
-    parser.add_argument("--repeats", type=int, default=3, help="repeats of the case study")
+    parser.add_argument("--repeats", type=int, default=9,
+                        help="repeats of the single runs (the RK4 loop runs a third as often)")
+    parser.add_argument("--before", metavar="COMMIT",
+                        help="also time this commit's simulate.py (loaded from git)")
+    parser.add_argument("--skip-loop", action="store_true",
+                        help="leave out the sweep's loop of single runs (the slowest part)")
     args = parser.parse_args()
     cfg = Configuration()
+    before = load_commit(args.before) if args.before else None
+    record: dict[str, Any] = {
+        "date": datetime.date.today().isoformat(),
+        "machine": {"python": platform.python_version(), "numpy": np.__version__,
+                    "scipy": scipy.__version__, "processor": platform.processor(),
+                    "cores": os.cpu_count(), "load_average": os.getloadavg()},
+    }
 
-    print("case study, both scenarios, T = 20 s, dt = 1e-3 ...", flush=True)
-    library_s, case = best_of(args.repeats, lambda: run_case_study(cfg))
-    baseline_s, baseline_rms = best_of(
-        args.repeats, lambda: (lesson_style_rk4(False, cfg), lesson_style_rk4(True, cfg)))
-    library_rms = tuple(rms_tracking_error(t) for t in (case.matched, case.hidden))
-    print(f"  library (solve_ivp DOP853):   {library_s:8.3f} s   RMS {library_rms[0]:.6f} "
-          f"{library_rms[1]:.6f}")
-    print(f"  lesson-style Python RK4 loop: {baseline_s:8.3f} s   RMS {baseline_rms[0]:.6f} "
-          f"{baseline_rms[1]:.6f}")
-    print(f"  speed-up: {baseline_s / library_s:.1f}x")
+    print("both scenarios at the defaults, T = 20 s, dt = 1e-3 (medians) ...", flush=True)
+    works: dict[str, Callable[[], Any]] = {
+        "library": lambda: (simulate(cfg, "matched"), simulate(cfg, "hidden"))}
+    if before is not None:
+        works["before"] = lambda: (before.simulate(cfg, "matched"), before.simulate(cfg, "hidden"))
+    times = median_times(works, args.repeats)
+    times.update(median_times(
+        {"lesson_rk4": lambda: (lesson_style_rk4(False, cfg), lesson_style_rk4(True, cfg))},
+        max(1, args.repeats // 3)))
+    single = {name: statistics.median(values) for name, values in times.items()}
+    runs = works["library"]()
+    rms = [rms_tracking_error(run) for run in runs]
+    print(f"  library (solve_ivp DOP853):    {single['library'] * 1e3:8.1f} ms   "
+          f"RMS {rms[0]:.6f} {rms[1]:.6f}")
+    if before is not None:
+        previous = works["before"]()
+        agreement = max(max_difference(a, b) for a, b in zip(runs, previous))
+        print(f"  {args.before[:7]} (before):          {single['before'] * 1e3:8.1f} ms   "
+              f"max |difference| {agreement:.1e}")
+        record["single_before"] = {"commit": args.before, "seconds": single["before"],
+                                   "max_difference": agreement}
+    print(f"  lesson-style Python RK4 loop:  {single['lesson_rk4'] * 1e3:8.1f} ms")
+    print(f"  library {single['lesson_rk4'] / single['library']:.1f}x faster than the RK4 loop"
+          + (f", {single['before'] / single['library']:.1f}x faster than before"
+             if before is not None else ""))
+    record["single"] = {"library_s": single["library"], "lesson_rk4_s": single["lesson_rk4"],
+                        "speedup": single["lesson_rk4"] / single["library"],
+                        "all_s": times}
 
     taus = np.linspace(0.02, 0.5, args.configs)
     configs = [cfg.replace(actuator_time_constant=float(tau)) for tau in taus]
@@ -92,28 +171,37 @@ def main() -> None:
     batch = sweep(configs, "hidden")
     batch_s = time.perf_counter() - start
     print(f"  batch API:             {batch_s:8.2f} s", flush=True)
-    start = time.perf_counter()
-    loop_rms = []
-    for index, member in enumerate(configs):
-        loop_rms.append(rms_tracking_error(simulate(member, "hidden")))
-        if (index + 1) % max(1, args.configs // 10) == 0:
-            print(f"    loop: {index + 1}/{args.configs}", flush=True)
-    loop_s = time.perf_counter() - start
-    agreement = float(np.max(np.abs(np.asarray(loop_rms) - batch.rms_error)))
-    print(f"  loop of single runs:   {loop_s:8.2f} s")
-    print(f"  speed-up: {loop_s / batch_s:.1f}x   max |RMS difference| {agreement:.1e}")
+    record["sweep"] = {"configs": args.configs, "batch_s": batch_s}
+    if before is not None:
+        # the sweep's work (sweeps.chunk_metrics) on the earlier commit's batches
+        start = time.perf_counter()
+        before_rms = []
+        for index in range(0, len(configs), 256):
+            for run in before.simulate_batch(configs[index:index + 256], "hidden"):
+                before_rms.append(rms_tracking_error(run))
+                steady_state_error(run, 5.0), final_parameter_error(run)
+                estimate_drift_rate(run, 5.0), residual_bound(run)
+        before_s = time.perf_counter() - start
+        agreement = float(np.max(np.abs(np.asarray(before_rms) - batch.rms_error)))
+        print(f"  {args.before[:7]} batch, same metrics: {before_s:8.2f} s   "
+              f"max |RMS difference| {agreement:.1e}", flush=True)
+        record["sweep"].update(before_s=before_s, before_max_rms_difference=agreement)
+    if not args.skip_loop:
+        start = time.perf_counter()
+        loop_rms = []
+        for index, member in enumerate(configs):
+            loop_rms.append(rms_tracking_error(simulate(member, "hidden")))
+            if (index + 1) % max(1, args.configs // 10) == 0:
+                print(f"    loop: {index + 1}/{args.configs}", flush=True)
+        loop_s = time.perf_counter() - start
+        agreement = float(np.max(np.abs(np.asarray(loop_rms) - batch.rms_error)))
+        print(f"  loop of single runs:   {loop_s:8.2f} s")
+        print(f"  speed-up: {loop_s / batch_s:.1f}x   max |RMS difference| {agreement:.1e}")
+        record["sweep"].update(loop_s=loop_s, speedup=loop_s / batch_s,
+                               max_rms_difference=agreement)
 
     out = Path(__file__).with_name("results")
     out.mkdir(exist_ok=True)
-    record = {
-        "machine": {"python": platform.python_version(), "numpy": np.__version__,
-                    "scipy": scipy.__version__, "processor": platform.processor(),
-                    "cores": __import__("os").cpu_count()},
-        "case_study": {"library_s": library_s, "lesson_rk4_s": baseline_s,
-                       "speedup": baseline_s / library_s},
-        "sweep": {"configs": args.configs, "batch_s": batch_s, "loop_s": loop_s,
-                  "speedup": loop_s / batch_s, "max_rms_difference": agreement},
-    }
     (out / "bench_simulate.json").write_text(json.dumps(record, indent=2) + "\n")
 
 

@@ -8,6 +8,7 @@ Sections 4 and 5 evaluated in the test itself.
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -279,3 +280,199 @@ def test_unmodeled_term_enters_the_plant_and_the_residual():
 def test_unmodeled_term_must_be_a_known_function():
     with pytest.raises(ValueError, match="`unmodeled_term` must be one of 1, x"):
         Configuration(unmodeled_term="x^7")
+
+
+# -- the fast core against the first implementation (issue #14) ------------------------------
+#: The commit before the fast core: its simulate.py (one vectorised numpy right-hand side,
+#: solve_ivp's t_eval) is the reference the scalar right-hand side, the batch right-hand side
+#: and the sampling of recorded steps must reproduce.
+REFERENCE_COMMIT = "eccafd4090b87226fc372305601dba0d849936fc"
+
+
+@pytest.fixture(scope="module")
+def first_implementation():
+    """simulate.py, models.py and controllers.py of REFERENCE_COMMIT, loaded from git."""
+    import pathlib
+    import subprocess
+    import sys
+    import types
+
+    root = pathlib.Path(__file__).resolve().parents[1]
+    modules = {}
+    for name in ("models", "controllers", "simulate"):
+        shown = subprocess.run(["git", "-C", str(root), "show",
+                                f"{REFERENCE_COMMIT}:src/adaptive_audit/{name}.py"],
+                               capture_output=True, text=True)
+        if shown.returncode != 0:
+            if os.environ.get("CI"):
+                pytest.fail(f"the reference commit is not in this clone: {shown.stderr}")
+            pytest.skip(f"the reference commit is not in this clone: {shown.stderr.strip()}")
+        source = shown.stdout
+        for dependency in ("models", "controllers"):
+            source = source.replace(f"from adaptive_audit.{dependency} import",
+                                    f"from _first_{dependency} import")
+        module = types.ModuleType(f"_first_{name}")
+        sys.modules[module.__name__] = module
+        exec(compile(source, f"{REFERENCE_COMMIT[:7]}:{name}.py", "exec"), module.__dict__)
+        modules[name] = module
+    yield modules["simulate"]
+    for name in modules:
+        sys.modules.pop(f"_first_{name}", None)
+
+
+def _max_difference(ours, reference):
+    """Largest |ours - reference| over x, z and theta_hat; NaN where the other is NaN."""
+    largest = 0.0
+    for name in ("x", "z", "theta_hat"):
+        a, b = np.asarray(getattr(ours, name)), np.asarray(getattr(reference, name))
+        assert a.shape == b.shape, name
+        np.testing.assert_array_equal(np.isnan(a), np.isnan(b), err_msg=name)
+        finite = np.isfinite(b)
+        largest = max(largest, float(np.max(np.abs(a[finite] - b[finite]), initial=0.0)))
+    return largest
+
+
+#: Each option of the right-hand side, on one plant or both; short horizons where the
+#: default one adds nothing.
+SINGLE_CASES = {
+    "defaults": {},
+    "basis sin(x), x|x|": dict(basis=("sin(x)", "x|x|")),
+    "basis 1, tanh(x)": dict(basis=("1", "tanh(x)"), final_time=6.0),
+    "basis x^2, cos(x)": dict(basis=("x^2", "cos(x)"), final_time=6.0),
+    "leakage": dict(leakage=0.2),
+    "e-modification": dict(e_modification=0.7),
+    "projection": dict(projection_bound=0.3),
+    "dead zone": dict(dead_zone=0.02),
+    "all modifications": dict(leakage=0.05, e_modification=0.3, projection_bound=0.5,
+                              dead_zone=0.01, final_time=8.0),
+    "noise": dict(noise_amplitude=0.02, noise_seed=3),
+    "unmodeled x^2": dict(unmodeled_coefficient=0.5, final_time=8.0),
+    "unmodeled sin(x), disturbance": dict(unmodeled_coefficient=-0.3, unmodeled_term="sin(x)",
+                                          disturbance_amplitude=0.05, final_time=8.0),
+    "gains, tau, reference": dict(gamma1=10.0, gamma2=0.5, feedback_gain=8.0,
+                                  actuator_time_constant=0.3, reference_amplitude=1.1,
+                                  reference_frequency=1.3, x0=-0.4, theta1_hat0=0.2,
+                                  final_time=8.0),
+    "diverging": dict(theta2=1.0, gamma1=0.0, gamma2=0.0, reference_amplitude=0.0, x0=2.0,
+                      final_time=1.0),
+    "diverging with adaptation": dict(theta2=1.5, x0=2.4, gamma1=0.5, gamma2=0.02,
+                                      final_time=2.0, state_limit=10.0),
+    "RK45 (t_eval path)": dict(method="RK45", final_time=4.0),
+    "Radau (t_eval path)": dict(method="Radau", final_time=2.0, rtol=1e-8, atol=1e-10),
+}
+
+
+@pytest.mark.parametrize("scenario", list(Scenario))
+@pytest.mark.parametrize("case", list(SINGLE_CASES))
+def test_single_run_equals_first_implementation(first_implementation, case, scenario):
+    cfg = Configuration(**SINGLE_CASES[case])
+    ours, reference = simulate(cfg, scenario), first_implementation.simulate(cfg, scenario)
+    assert _max_difference(ours, reference) <= 1e-8
+    assert ours.status == reference.status and ours.diverged == reference.diverged
+    if reference.diverged:
+        assert ours.divergence_time == pytest.approx(reference.divergence_time, abs=1e-10)
+    np.testing.assert_array_equal(ours.time, reference.time)
+
+
+def test_diverging_cases_do_diverge(first_implementation):
+    # the two "diverging" cases above must exercise the terminal event on both plants
+    for case in ("diverging", "diverging with adaptation"):
+        for scenario in Scenario:
+            run = first_implementation.simulate(Configuration(**SINGLE_CASES[case]), scenario)
+            assert run.diverged and run.status == 1, (case, scenario)
+
+
+@pytest.mark.parametrize(("members", "scenario"), [
+    ([dict(actuator_time_constant=t, final_time=5.0) for t in (0.02, 0.12, 0.4)], "hidden"),
+    ([dict(theta2=1.0, gamma1=0.0, gamma2=0.0, reference_amplitude=0.0, x0=2.0,
+           final_time=1.0, state_limit=limit) for limit in (10.0, 25.0)]
+     + [dict(final_time=1.0)], "matched"),
+    ([dict(noise_amplitude=a, dead_zone=d, final_time=4.0)
+      for a, d in ((0.0, 0.0), (0.02, 0.01), (0.05, 0.0))], "hidden"),
+    ([dict(leakage=s, e_modification=nu, projection_bound=m, final_time=4.0)
+      for s, nu, m in ((0.1, 0.0, None), (0.0, 0.5, 0.4), (0.0, 0.0, None))], "hidden"),
+    ([dict(gamma1=g, feedback_gain=k, basis=("x", "sin(x)"), unmodeled_coefficient=c,
+           final_time=5.0) for g, k, c in ((1.0, 2.0, 0.0), (4.0, 8.0, 0.3))], "matched"),
+], ids=["tau", "diverging", "noise and dead zone", "modifications", "basis and gains"])
+def test_batch_equals_first_implementation(first_implementation, members, scenario):
+    configs = [Configuration(**m) for m in members]
+    ours = simulate_batch(configs, scenario, chunk_size=2)
+    reference = first_implementation.simulate_batch(configs, scenario, chunk_size=2)
+    for a, b in zip(ours, reference, strict=True):
+        assert _max_difference(a, b) <= 1e-8
+        assert a.diverged == b.diverged
+        if b.diverged:
+            assert a.divergence_time == pytest.approx(b.divergence_time, abs=1e-8)
+
+
+@pytest.mark.parametrize("scenario", list(Scenario))
+def test_sampled_steps_equal_scipys_dense_output(scenario):
+    # _dense_samples re-evaluates DOP853's interpolant for all steps at once; scipy's own
+    # OdeSolution over the same steps is the reference (a scipy change would show here).
+    import sys
+
+    from scipy.integrate import solve_ivp
+
+    core = sys.modules["adaptive_audit.simulate"]
+    cfg = Configuration(final_time=6.0).resolved(scenario)
+    hidden = scenario is Scenario.HIDDEN
+    steps = []
+    rate = core._scalar_rate(cfg, hidden)
+    recorded = solve_ivp(rate, (0.0, cfg.final_time), [cfg.x0, 0.0, 0.0, 0.0],
+                         method=core._SampledDOP853, steps=steps, rtol=cfg.rtol, atol=cfg.atol)
+    dense = solve_ivp(rate, (0.0, cfg.final_time), [cfg.x0, 0.0, 0.0, 0.0], method="DOP853",
+                      dense_output=True, rtol=cfg.rtol, atol=cfg.atol)
+    np.testing.assert_array_equal(recorded.t, dense.t)
+    grid = time_grid(cfg)
+    (ours,) = core._dense_samples(steps, grid, cfg.final_time,
+                                  core._stage_rate(core._LoopParameters([cfg]), hidden, False))
+    np.testing.assert_allclose(ours, dense.sol(grid), rtol=0, atol=1e-13)
+
+
+def test_scalar_and_batch_rates_agree_with_first_implementation(first_implementation):
+    # at random states and times, for every option at once (the rates, not the runs)
+    import sys
+
+    core = sys.modules["adaptive_audit.simulate"]
+    rng = np.random.default_rng(7)
+    configs = [Configuration(basis=("x|x|", "sin(x)"), leakage=0.1, e_modification=0.4,
+                             dead_zone=0.05, projection_bound=0.6, noise_amplitude=0.03,
+                             unmodeled_coefficient=0.2, gamma1=g).resolved("hidden")
+               for g in (1.0, 3.0, 5.0)]
+    y = rng.uniform(-0.8, 0.8, 12)
+    y[6] = 0.6  # an estimate on the projection box's face
+    for hidden in (False, True):
+        t = float(rng.uniform(0.0, 20.0))
+        expected = first_implementation._closed_loop_rate(
+            t, y, first_implementation._LoopParameters(configs), hidden, False)
+        stacked = core._closed_loop_rate(t, y, core._LoopParameters(configs), hidden, False)
+        np.testing.assert_allclose(stacked, expected, rtol=1e-13, atol=1e-15)
+        for member, cfg in enumerate(configs):
+            single = core._scalar_rate(cfg, hidden)(t, y.reshape(4, 3)[:, member].copy())
+            np.testing.assert_allclose(single, expected.reshape(4, 3)[:, member],
+                                       rtol=1e-13, atol=1e-15)
+
+
+@pytest.mark.parametrize("name", ["1", "x", "x^2", "x^3", "x|x|", "sin(x)", "cos(x)", "tanh(x)"])
+def test_scalar_basis_is_numpys_bit_for_bit(name):
+    # the scalar right-hand side must reproduce the array one exactly, or a run's last
+    # digits (which the notebooks print) change; every name of the basis table is covered
+    import sys
+
+    from adaptive_audit.models import BASIS_FUNCTIONS, regressor
+
+    core = sys.modules["adaptive_audit.simulate"]
+    assert set(core._SCALAR_BASIS) == set(BASIS_FUNCTIONS)
+    values = np.random.default_rng(3).uniform(-3.0, 3.0, 4000)
+    expected = regressor((name,), values)[0] * np.ones_like(values)
+    scalar = np.array([core._SCALAR_BASIS[name](float(v)) for v in values])
+    np.testing.assert_array_equal(scalar, expected)
+
+
+@pytest.mark.parametrize("scenario", list(Scenario))
+def test_default_runs_equal_first_implementation_bit_for_bit(first_implementation, scenario):
+    # the lesson notebooks print full-precision floats of these runs (nbval compares them)
+    ours = simulate(Configuration(), scenario)
+    reference = first_implementation.simulate(Configuration(), scenario)
+    for name in ("x", "z", "theta_hat"):
+        np.testing.assert_array_equal(getattr(ours, name), getattr(reference, name))

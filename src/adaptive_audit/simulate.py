@@ -1,7 +1,6 @@
 """Closed-loop simulation with ``scipy.integrate.solve_ivp`` (Sections 11 and 12).
 
-The state is ``(x, z, theta1_hat, theta2_hat)`` as in the lesson.  One vectorised
-right-hand side serves both entry points:
+The state is ``(x, z, theta1_hat, theta2_hat)`` as in the lesson.  Two entry points:
 
 * :func:`simulate` integrates one configuration and stops at a terminal event
   when ``|x|`` reaches ``state_limit``, recording the divergence time exactly;
@@ -12,6 +11,19 @@ right-hand side serves both entry points:
   ``sqrt(N)``: ``solve_ivp`` accepts a step on the RMS of the scaled error over
   all ``4N`` components, and this scaling keeps each member's own error estimate
   within the tolerance a single run would meet.
+
+The equations are written twice, for speed (issue #14): :func:`_scalar_rate` over
+plain Python floats for one run (a call costs about 2 us, where numpy spends some
+40 us on 4-element arrays), and :func:`_loop_rates` over numpy arrays for a batch,
+built from the model and controller functions of :mod:`adaptive_audit.models` and
+:mod:`adaptive_audit.controllers`.  Both give the same rates, bit for bit, as the
+single vectorised right-hand side they replace (the tests load it from git).
+
+The output grid is sampled from DOP853's own interpolant, as
+``solve_ivp(t_eval=...)`` does, and to the last bit the same samples, but not step
+by step: :class:`_SampledDOP853` (scipy's solver, unchanged) keeps each accepted
+step's stages, and :func:`_dense_samples` evaluates the interpolant's three extra
+stages and the samples of many steps at once.  Other methods use ``t_eval``.
 
 Samples after a divergence are ``NaN``, as in the lesson's implementations.
 """
@@ -25,7 +37,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from scipy.integrate import DOP853, solve_ivp
 
 from adaptive_audit.configuration import Configuration, Scenario
 from adaptive_audit.controllers import adaptation_rate, commanded_input
@@ -143,16 +155,18 @@ class Trajectory:
         """The controller's command ``u_c``, computed from the measured state."""
         cfg = self.config
         measured = self.measured_x
-        return commanded_input((self.theta_hat[:, 0], self.theta_hat[:, 1]),
-                               regressor(cfg.basis, measured), measured - self.reference,
-                               self.reference_rate, cfg.feedback_gain)
+        # without noise the measured state is x itself, and so is its regressor
+        phi = self.regressor if cfg.noise_amplitude == 0 else regressor(cfg.basis, measured)
+        return commanded_input((self.theta_hat[:, 0], self.theta_hat[:, 1]), phi,
+                               measured - self.reference, self.reference_rate,
+                               cfg.feedback_gain)
 
     @property
     def applied_input(self) -> np.ndarray:
         """What acts on the plant: ``u_c`` (matched) or the actuator state ``z``."""
         return self.z if self.scenario is Scenario.HIDDEN else self.commanded_input
 
-    @property
+    @functools.cached_property
     def disturbance(self) -> np.ndarray:
         """``d(t)``."""
         cfg = self.config
@@ -210,7 +224,11 @@ class Trajectory:
 
 # -- the closed loop ---------------------------------------------------------------
 class _LoopParameters:
-    """Configuration values as arrays, one entry per batch member."""
+    """Configuration values for the vectorised right-hand side.
+
+    A value every member shares is kept as a Python float, one that differs as an
+    array with one entry per member; numpy broadcasts either against the states.
+    """
 
     _NAMES = ("theta1", "theta2", "feedback_gain", "gamma1", "gamma2",
               "actuator_time_constant", "leakage", "e_modification", "dead_zone",
@@ -224,15 +242,31 @@ class _LoopParameters:
         self.noisy = any(c.noise_amplitude > 0 for c in configs)
         self.noise = noise_components(configs[0].noise_bandwidth, configs[0].noise_seed)
         for name in self._NAMES:
-            setattr(self, name, np.array([getattr(c, name) for c in configs], dtype=float))
-        self.projection_bound = np.array(
+            setattr(self, name, _shared_or_array([getattr(c, name) for c in configs]))
+        self.projection_bound = _shared_or_array(
             [math.inf if c.projection_bound is None else c.projection_bound for c in configs])
+        self.has_unmodeled_term = any(c.unmodeled_coefficient != 0 for c in configs)
+        self.leaky = any(c.leakage != 0 for c in configs)
+        # e-modification, dead zone and projection need the full law of
+        # controllers.adaptation_rate; the gradient law with leakage does not.
+        self.modified = any(c.e_modification != 0 or c.dead_zone != 0
+                            or c.projection_bound is not None for c in configs)
 
 
-def _closed_loop_rate(t: float, y: np.ndarray, p: _LoopParameters, hidden: bool,
-                      freeze: bool) -> np.ndarray:
-    """Right-hand side for the stacked state ``[x..., z..., a..., b...]``."""
-    x, z, theta1_hat, theta2_hat = y.reshape(4, -1)
+def _shared_or_array(values: list[float]) -> float | np.ndarray:
+    first = values[0]
+    if all(v == first for v in values):
+        return float(first)
+    return np.array(values, dtype=float)
+
+
+def _loop_rates(t: Any, x: Any, z: Any, theta1_hat: Any, theta2_hat: Any,
+                p: _LoopParameters, hidden: bool) -> tuple[Any, Any, Any, Any]:
+    """``(x', z', theta1_hat', theta2_hat')`` of the closed loop (Sections 4 and 11).
+
+    Every argument broadcasts: members along the last axis, and (for the dense
+    output's extra stages) solver steps along the first, with ``t`` shaped to match.
+    """
     r, r_rate = reference_signal(t, p.reference_amplitude, p.reference_frequency)
     phi = regressor(p.basis, x)
     # The controller acts on the measured state x + n(t); the plant on the true x.
@@ -247,18 +281,270 @@ def _closed_loop_rate(t: float, y: np.ndarray, p: _LoopParameters, hidden: bool,
     if hidden:
         applied, z_rate = z, actuator_rate(z, command, p.actuator_time_constant)
     else:
-        applied, z_rate = command, np.zeros_like(z)
-    # The true plant may hold a term c psi(x) outside the controller's basis.
-    outside = p.unmodeled_coefficient * regressor((p.unmodeled,), x)[0]
-    x_rate = plant_rate((p.theta1, p.theta2), phi, applied,
-                        disturbance_signal(t, p.disturbance_amplitude, p.disturbance_frequency)
-                        + outside)
-    rates = adaptation_rate((theta1_hat, theta2_hat), phi_measured, error, (p.gamma1, p.gamma2),
-                            p.leakage, p.e_modification, p.dead_zone, p.projection_bound)
-    out = np.stack([x_rate, z_rate, rates[0], rates[1]])
+        applied, z_rate = command, 0.0
+    forcing = disturbance_signal(t, p.disturbance_amplitude, p.disturbance_frequency)
+    if p.has_unmodeled_term:
+        # The true plant may hold a term c psi(x) outside the controller's basis.
+        forcing = forcing + p.unmodeled_coefficient * regressor((p.unmodeled,), x)[0]
+    x_rate = plant_rate((p.theta1, p.theta2), phi, applied, forcing)
+    if p.modified:
+        rate1, rate2 = adaptation_rate((theta1_hat, theta2_hat), phi_measured, error,
+                                       (p.gamma1, p.gamma2), p.leakage, p.e_modification,
+                                       p.dead_zone, p.projection_bound)
+    else:
+        # adaptation_rate with D(e) = e and no projection: the gradient law and leakage.
+        rate1 = p.gamma1 * phi_measured[0] * error
+        rate2 = p.gamma2 * phi_measured[1] * error
+        if p.leaky:
+            rate1 = rate1 - p.leakage * theta1_hat
+            rate2 = rate2 - p.leakage * theta2_hat
+    return x_rate, z_rate, rate1, rate2
+
+
+def _closed_loop_rate(t: float, y: np.ndarray, p: _LoopParameters, hidden: bool,
+                      freeze: bool) -> np.ndarray:
+    """Right-hand side for the stacked state ``[x..., z..., a..., b...]``.
+
+    With ``freeze``, a member whose ``|x|`` has reached its ``state_limit`` stops
+    (all its rates are zero), so that it cannot stall the batch's shared step.
+    """
+    states = y.reshape(4, -1)
+    out = np.empty_like(states)
+    out[0], out[1], out[2], out[3] = _loop_rates(t, *states, p, hidden)
     if freeze:
-        out = out * (np.abs(x) < p.state_limit)
+        out *= np.abs(states[0]) < p.state_limit
     return out.ravel()
+
+
+def _stage_rate(p: _LoopParameters, hidden: bool, freeze: bool
+                ) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
+    """:func:`_closed_loop_rate` at many times at once: ``t`` (S,), ``y`` (S, 4N)."""
+    def rate(t: np.ndarray, y: np.ndarray) -> np.ndarray:
+        states = y.reshape(y.shape[0], 4, -1)
+        out = np.empty_like(states)
+        x = states[:, 0]
+        rates = _loop_rates(t[:, None], x, states[:, 1], states[:, 2], states[:, 3], p, hidden)
+        for index, value in enumerate(rates):
+            out[:, index] = value
+        if freeze:
+            out *= (np.abs(x) < p.state_limit)[:, None, :]
+        return out.reshape(y.shape)
+
+    return rate
+
+
+#: :data:`~adaptive_audit.models.BASIS_FUNCTIONS` on one float, bit for bit what numpy
+#: gives on an array: ``x**3`` goes through numpy's power (its SIMD pow differs from
+#: libm's in the last bit for a few per cent of arguments), and so does ``tanh``;
+#: ``math.sin`` and ``math.cos`` are checked against numpy's in the tests.
+_SCALAR_BASIS: dict[str, Callable[[float], float]] = {
+    "1": lambda x: 1.0,
+    "x": lambda x: x,
+    "x^2": lambda x: x * x,
+    "x^3": lambda x: float(np.power(x, 3)),
+    "x|x|": lambda x: x * abs(x),
+    "sin(x)": math.sin,
+    "cos(x)": math.cos,
+    "tanh(x)": lambda x: float(np.tanh(x)),
+}
+
+
+def _scalar_rate(cfg: Configuration, hidden: bool) -> Callable[[float, np.ndarray], list[float]]:
+    """The right-hand side of one closed loop over plain Python floats.
+
+    The equations of :func:`_loop_rates`, term for term and in the same order of
+    operations: the reference and disturbance (Section 12), the regressor of the
+    true and of the measured state (:data:`~adaptive_audit.models.BASIS_FUNCTIONS`
+    evaluated with :mod:`math`), the command ``u_c = -theta_hat^T phi + r' - k e``,
+    the plant ``x' = theta^T phi + v + d + c psi(x)``, the hidden actuator
+    ``tau z' = -z + u_c``, and the adaptive law with leakage, e-modification, dead
+    zone and projection (Section 4, :mod:`adaptive_audit.controllers`).
+
+    Parameters
+    ----------
+    cfg : Configuration
+        A resolved configuration (the scenario's disturbance filled in).
+    hidden : bool
+        Whether the hidden actuator sits before the plant.
+
+    Returns
+    -------
+    callable
+        ``rate(t, y)`` for ``solve_ivp``: ``t`` [s], ``y = (x, z, theta1_hat,
+        theta2_hat)``; returns the four rates as a list of floats.
+    """
+    phi1, phi2 = (_SCALAR_BASIS[name] for name in cfg.basis)
+    psi = _SCALAR_BASIS[cfg.unmodeled_term]
+    unmodeled = cfg.unmodeled_coefficient
+    amplitude, frequency = cfg.reference_amplitude, cfg.reference_frequency
+    amplitude_rate = amplitude * frequency
+    disturbance, disturbance_frequency = cfg.disturbance_amplitude, cfg.disturbance_frequency
+    theta1, theta2, gain = cfg.theta1, cfg.theta2, cfg.feedback_gain
+    gamma1, gamma2, leakage, tau = cfg.gamma1, cfg.gamma2, cfg.leakage, cfg.actuator_time_constant
+    nu, width, bound = cfg.e_modification, cfg.dead_zone, cfg.projection_bound
+    noisy = cfg.noise_amplitude > 0
+    frequencies, phases = noise_components(cfg.noise_bandwidth, cfg.noise_seed)
+    # measurement_noise's A sqrt(2/M), multiplied in the same order
+    noise_scale = cfg.noise_amplitude * math.sqrt(2.0 / frequencies.size)
+    sin, cos = math.sin, math.cos
+
+    def rate(t: float, y: np.ndarray) -> list[float]:
+        x, z, theta1_hat, theta2_hat = y.tolist()
+        phase = frequency * t
+        r, r_rate = amplitude * sin(phase), amplitude_rate * cos(phase)
+        p1, p2 = phi1(x), phi2(x)
+        if noisy:
+            measured = x + noise_scale * float(np.sin(frequencies * t + phases).sum())
+            m1, m2 = phi1(measured), phi2(measured)
+        else:
+            measured, m1, m2 = x, p1, p2
+        error = measured - r
+        command = -theta1_hat * m1 - theta2_hat * m2 + r_rate - gain * error
+        if hidden:
+            applied, z_rate = z, (command - z) / tau
+        else:
+            applied, z_rate = command, 0.0
+        forcing = disturbance * sin(disturbance_frequency * t)
+        if unmodeled:
+            forcing = forcing + unmodeled * psi(x)
+        x_rate = theta1 * p1 + theta2 * p2 + applied + forcing
+        effective = error
+        if width:
+            # D(e) = sign(e) max(|e| - delta, 0)
+            magnitude = max(abs(error) - width, 0.0)
+            effective = math.copysign(magnitude, error) if error else 0.0
+        rate1 = gamma1 * m1 * effective - leakage * theta1_hat - nu * abs(effective) * theta1_hat
+        rate2 = gamma2 * m2 * effective - leakage * theta2_hat - nu * abs(effective) * theta2_hat
+        if bound is not None:
+            # projection: no update that pushes an estimate on the box's face outward
+            if abs(theta1_hat) >= bound and theta1_hat * rate1 > 0:
+                rate1 = 0.0
+            if abs(theta2_hat) >= bound and theta2_hat * rate2 > 0:
+                rate2 = 0.0
+        return [x_rate, z_rate, rate1, rate2]
+
+    return rate
+
+
+# -- sampling the output grid ------------------------------------------------------
+class _SampledDOP853(DOP853):
+    """scipy's DOP853, unchanged, that keeps the stages of every accepted step.
+
+    ``solve_ivp(t_eval=...)`` builds the dense output after each step: three more
+    calls of the right-hand side and a dozen small numpy operations per step, about
+    as much as the step itself costs.  This solver records ``(t_old, t, y_old, y,
+    K)`` instead, and :func:`_dense_samples` evaluates the same interpolant for all
+    steps at once.  ``steps`` is the list to append to (a ``solve_ivp`` option).
+    """
+
+    def __init__(self, fun: Callable[..., Any], t0: float, y0: np.ndarray, t_bound: float,
+                 *, steps: list[tuple[float, float, np.ndarray, np.ndarray, np.ndarray]],
+                 **options: Any) -> None:
+        super().__init__(fun, t0, y0, t_bound, **options)
+        self._steps = steps
+
+    def _step_impl(self) -> tuple[bool, str | None]:
+        t, y = self.t, self.y
+        success, message = super()._step_impl()
+        if success:
+            self._steps.append((t, self.t, y, self.y, self.K.copy()))
+        return success, message
+
+
+#: Steps whose dense output is evaluated together (bounds the memory of a batch).
+_DENSE_BLOCK = 32
+
+#: Up to this many state components, a block's samples are evaluated in one pass.
+_GATHER_LIMIT = 16
+
+_Step = tuple[float, float, np.ndarray, np.ndarray, np.ndarray]
+
+
+def _dense_samples(steps: list[_Step], grid: np.ndarray, t_end: float,
+                   rate: Callable[[np.ndarray, np.ndarray], np.ndarray],
+                   members: int = 1) -> list[np.ndarray]:
+    """Sample recorded DOP853 steps on ``grid`` up to ``t_end``; ``NaN`` after it.
+
+    The samples are those of ``solve_ivp(t_eval=grid)``, bit for bit: each step's
+    interpolant is built as scipy's ``DOP853._dense_output_impl`` builds it (three
+    extra stages, ``F = [dy, h f_old - dy, 2 dy - h (f + f_old), h D K]``, with the
+    same ``np.dot`` calls) and evaluated with ``Dop853DenseOutput``'s alternating
+    Horner scheme, element by element in the same order.  What is new is that the
+    extra stages' right-hand side and the Horner scheme run on many steps and
+    points at once.  A grid point belongs to the first step that reaches it, as with
+    ``t_eval``.
+
+    Parameters
+    ----------
+    steps : list
+        ``(t_old, t, y_old, y, K)`` of each accepted step (:class:`_SampledDOP853`).
+    grid : ndarray
+        Output times [s], increasing.
+    t_end : float
+        Where the integration stopped [s]: the end, a terminal event or a failure.
+    rate : callable
+        The right-hand side at many times at once, ``rate(t (S,), y (S, n))``.
+    members : int
+        Configurations stacked in the state as ``[x..., z..., a..., b...]``.
+
+    Returns
+    -------
+    list of ndarray, shape (4, len(grid))
+        Each member's ``x, z, theta1_hat, theta2_hat``, in an array of its own.
+    """
+    outputs = [np.empty((4, grid.size)) for _ in range(members)]
+    last = int(np.searchsorted(grid, t_end, side="right")) if steps else 0
+    stops = np.searchsorted(grid[:last], [step[1] for step in steps], side="right")
+    starts = np.concatenate(([0], stops[:-1])).astype(int)
+    first_stages = DOP853.n_stages + 1
+    size = 4 * members
+    for begin in range(0, len(steps), _DENSE_BLOCK):
+        block = steps[begin:begin + _DENSE_BLOCK]
+        count = len(block)
+        t_old = np.array([step[0] for step in block])
+        h = np.array([step[1] for step in block]) - t_old
+        y_old = np.array([step[2] for step in block])
+        stages = np.empty((count, first_stages + len(DOP853.A_EXTRA), size))
+        stages[:, :first_stages] = [step[4] for step in block]
+        for s, (a, c) in enumerate(zip(DOP853.A_EXTRA, DOP853.C_EXTRA), start=first_stages):
+            # scipy's np.dot(K[:s].T, a[:s]) * h; the stacked matmul calls the same BLAS
+            dy = np.matmul(stages[:, :s].transpose(0, 2, 1), a[:s]) * h[:, None]
+            stages[:, s] = rate(t_old + c * h, y_old + dy)
+        delta = np.array([step[3] for step in block]) - y_old
+        f_old, f_new, hh = stages[:, 0], stages[:, first_stages - 1], h[:, None]
+        coefficients = np.empty((count, 3 + len(DOP853.D), size))
+        coefficients[:, 0] = delta
+        coefficients[:, 1] = hh * f_old - delta
+        coefficients[:, 2] = 2 * delta - hh * (f_new + f_old)
+        coefficients[:, 3:] = h[:, None, None] * np.matmul(DOP853.D, stages)
+        first, stop = starts[begin], stops[begin + count - 1]
+        counts = stops[begin:begin + count] - starts[begin:begin + count]
+        if size <= _GATHER_LIMIT:
+            owner = np.repeat(np.arange(count), counts)
+            x = (grid[first:stop] - t_old[owner]) / h[owner]
+            samples = _horner(coefficients[owner].transpose(1, 2, 0), x) + y_old[owner].T
+        else:
+            samples = np.empty((size, stop - first))
+            for k in np.flatnonzero(counts):
+                lo, hi = starts[begin + k] - first, stops[begin + k] - first
+                x = (grid[first + lo:first + hi] - t_old[k]) / h[k]
+                samples[:, lo:hi] = _horner(coefficients[k][:, :, None], x) + y_old[k][:, None]
+        stacked = samples.reshape(4, members, -1)
+        for member, output in enumerate(outputs):
+            output[:, first:stop] = stacked[:, member]
+    for output in outputs:
+        output[:, last:] = np.nan
+    return outputs
+
+
+def _horner(coefficients: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``Dop853DenseOutput``'s sum without ``y_old``: ``coefficients`` (7, n, P or 1)."""
+    y = np.zeros((coefficients.shape[1], x.size))
+    rest = 1 - x
+    for i, f in enumerate(reversed(coefficients)):
+        y += f
+        y *= x if i % 2 == 0 else rest
+    return y
 
 
 def _initial_state(configs: Sequence[Configuration]) -> np.ndarray:
@@ -293,7 +579,7 @@ def simulate(config: Configuration | None = None,
     """
     scenario = Scenario.parse(scenario)
     cfg = (config or Configuration()).resolved(scenario)
-    params = _LoopParameters([cfg])
+    hidden = scenario is Scenario.HIDDEN
     grid = time_grid(cfg)
 
     def limit_reached(t: float, y: np.ndarray, *_: Any) -> float:
@@ -301,15 +587,38 @@ def simulate(config: Configuration | None = None,
 
     limit_reached.terminal = True  # type: ignore[attr-defined]
     limit_reached.direction = 1  # type: ignore[attr-defined]
-    solution = solve_ivp(_closed_loop_rate, (0.0, cfg.final_time), _initial_state([cfg]),
-                         method=cfg.method, t_eval=grid, rtol=cfg.rtol, atol=cfg.atol,
-                         events=limit_reached, args=(params, scenario is Scenario.HIDDEN, False))
-    states = np.full((4, grid.size), np.nan)
-    states[:, : solution.y.shape[1]] = solution.y
+    solution, (states,) = _integrate(_scalar_rate(cfg, hidden), _initial_state([cfg]), cfg,
+                                     grid, _LoopParameters([cfg]), hidden, freeze=False,
+                                     rtol=cfg.rtol, atol=cfg.atol, events=limit_reached)
     diverged = solution.status == 1
     return _trajectory(scenario, cfg, grid, states, diverged,
                        float(solution.t_events[0][0]) if diverged else None,
                        solution.status, solution.message)
+
+
+def _integrate(rate: Callable[[float, np.ndarray], Any], y0: np.ndarray, cfg: Configuration,
+               grid: np.ndarray, params: _LoopParameters, hidden: bool, freeze: bool,
+               **options: Any) -> tuple[Any, list[np.ndarray]]:
+    """Run ``solve_ivp``; return its result and each member's states on ``grid``.
+
+    The states of a member are an array ``(4, len(grid))`` of its own, ``NaN`` where
+    the integration did not reach.
+    ``cfg`` gives the method and the horizon, ``options`` the tolerances and events;
+    ``params``, ``hidden`` and ``freeze``
+    the vectorised right-hand side that evaluates DOP853's extra dense-output stages.
+    """
+    members = y0.size // 4
+    span = (0.0, cfg.final_time)
+    if cfg.method == "DOP853":
+        steps: list[tuple[float, float, np.ndarray, np.ndarray, np.ndarray]] = []
+        solution = solve_ivp(rate, span, y0, method=_SampledDOP853, steps=steps, **options)
+        return solution, _dense_samples(steps, grid, float(solution.t[-1]),
+                                        _stage_rate(params, hidden, freeze), members)
+    solution = solve_ivp(rate, span, y0, t_eval=grid, method=cfg.method, **options)
+    states = np.full((y0.size, grid.size), np.nan)
+    states[:, : solution.y.shape[1]] = solution.y
+    stacked = states.reshape(4, members, grid.size)
+    return solution, [stacked[:, member].copy() for member in range(members)]
 
 
 def simulate_batch(configs: Sequence[Configuration],
@@ -371,22 +680,42 @@ def _simulate_chunk(chunk: list[Configuration], scenario: Scenario,
     scale = math.sqrt(size)
     first = chunk[0]
     params = _LoopParameters(chunk)
-    solution = solve_ivp(_closed_loop_rate, (0.0, first.final_time), _initial_state(chunk),
-                         method=first.method, t_eval=grid,
-                         rtol=max(first.rtol / scale, _MIN_RTOL), atol=first.atol / scale,
-                         args=(params, scenario is Scenario.HIDDEN, True))
-    states = np.full((4, size, grid.size), np.nan)
-    states[:, :, : solution.y.shape[1]] = solution.y.reshape(4, size, -1)
+    hidden = scenario is Scenario.HIDDEN
+    solution, states = _integrate(
+        functools.partial(_closed_loop_rate, p=params, hidden=hidden, freeze=True),
+        _initial_state(chunk), first, grid, params, hidden, freeze=True,
+        rtol=max(first.rtol / scale, _MIN_RTOL), atol=first.atol / scale)
     result = []
-    for member, cfg in enumerate(chunk):
-        member_states = states[:, member, :]
+    for cfg, member_states in zip(chunk, states):
         divergence_time = _locate_divergence(grid, member_states[0], cfg.state_limit)
         if divergence_time is not None:
             member_states[:, grid >= divergence_time] = np.nan
         result.append(_trajectory(scenario, cfg, grid, member_states,
                                   divergence_time is not None, divergence_time,
                                   solution.status, solution.message))
+    _share_signals(result)
     return result
+
+
+def _share_signals(trajectories: list[Trajectory]) -> None:
+    """Give members with the same reference or disturbance one (read-only) copy of it.
+
+    Both are functions of the shared grid and two configuration values; a sweep
+    over ``tau`` would otherwise evaluate the same sines once per member.
+    """
+    shared: dict[tuple[str, float, float], Any] = {}
+    for trajectory in trajectories:
+        cfg = trajectory.config
+        for name, key in (("_reference", (cfg.reference_amplitude, cfg.reference_frequency)),
+                          ("disturbance", (cfg.disturbance_amplitude, cfg.disturbance_frequency))):
+            value = shared.get((name, *key))
+            if value is None:
+                value = getattr(trajectory, name)
+                for array in value if isinstance(value, tuple) else (value,):
+                    array.flags.writeable = False
+                shared[(name, *key)] = value
+            # a cached_property lives in the instance's __dict__, frozen or not
+            trajectory.__dict__[name] = value
 
 
 def _locate_divergence(grid: np.ndarray, x: np.ndarray, limit: float) -> float | None:
@@ -403,6 +732,7 @@ def _locate_divergence(grid: np.ndarray, x: np.ndarray, limit: float) -> float |
 def _trajectory(scenario: Scenario, cfg: Configuration, grid: np.ndarray, states: np.ndarray,
                 diverged: bool, divergence_time: float | None, status: int,
                 message: str) -> Trajectory:
-    return Trajectory(scenario=scenario, config=cfg, time=grid, x=states[0].copy(),
-                      z=states[1].copy(), theta_hat=states[2:4].T.copy(), diverged=diverged,
+    """Wrap one member's own ``(4, n)`` state array; its rows are the signals (no copy)."""
+    return Trajectory(scenario=scenario, config=cfg, time=grid, x=states[0], z=states[1],
+                      theta_hat=states[2:4].T, diverged=diverged,
                       divergence_time=divergence_time, status=int(status), message=message)
