@@ -451,8 +451,9 @@ class _SampledDOP853(DOP853):
         return success, message
 
 
-#: Steps whose dense output is evaluated together (bounds the memory of a batch).
-_DENSE_BLOCK = 32
+#: State components times steps whose dense output is evaluated together: all steps
+#: of a single run at once, 32 steps of a 256-member batch (bounds the memory).
+_DENSE_BLOCK = 32 * 1024
 
 #: Up to this many state components, a block's samples are evaluated in one pass.
 _GATHER_LIMIT = 16
@@ -498,8 +499,9 @@ def _dense_samples(steps: list[_Step], grid: np.ndarray, t_end: float,
     starts = np.concatenate(([0], stops[:-1])).astype(int)
     first_stages = DOP853.n_stages + 1
     size = 4 * members
-    for begin in range(0, len(steps), _DENSE_BLOCK):
-        block = steps[begin:begin + _DENSE_BLOCK]
+    length = max(1, _DENSE_BLOCK // size)
+    for begin in range(0, len(steps), length):
+        block = steps[begin:begin + length]
         count = len(block)
         t_old = np.array([step[0] for step in block])
         h = np.array([step[1] for step in block]) - t_old
@@ -522,7 +524,8 @@ def _dense_samples(steps: list[_Step], grid: np.ndarray, t_end: float,
         if size <= _GATHER_LIMIT:
             owner = np.repeat(np.arange(count), counts)
             x = (grid[first:stop] - t_old[owner]) / h[owner]
-            samples = _horner(coefficients[owner].transpose(1, 2, 0), x) + y_old[owner].T
+            by_point = np.ascontiguousarray(coefficients.transpose(1, 2, 0))[:, :, owner]
+            samples = _horner(by_point, x) + y_old.T[:, owner]
         else:
             samples = np.empty((size, stop - first))
             for k in np.flatnonzero(counts):
