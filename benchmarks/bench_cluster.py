@@ -44,8 +44,8 @@ def main() -> None:
             run = grade_submissions(subs, Path(work) / f"out{workers}",
                                     GradeSettings(pdf=False), scheduler=f"local:{workers}")
             seconds = time.perf_counter() - started
-            assert run.skipped == 0 and all(r["status"] == "graded" for r in run.records), \
-                {r["status"] for r in run.records}
+            assert run.skipped == 0 and all(r.status == "graded" for r in run.records), \
+                {r.status for r in run.records}
             result[f"workers{workers}_seconds"] = seconds
             result[f"workers{workers}_per_submission"] = seconds * workers / args.submissions
             result["sandboxed"] = run.sandboxed

@@ -39,7 +39,7 @@ def main() -> None:
             run = grade_submissions(subs, Path(work) / f"out{jobs}",
                                     GradeSettings(jobs=jobs, pdf=False))
             seconds = time.perf_counter() - started
-            assert run.skipped == 0 and all(r["status"] == "graded" for r in run.records)
+            assert run.skipped == 0 and all(r.status == "graded" for r in run.records)
             result[f"jobs{jobs}_seconds"] = seconds
             result[f"jobs{jobs}_per_minute"] = 60 * args.submissions / seconds
             result["sandboxed"] = run.sandboxed

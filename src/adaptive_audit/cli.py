@@ -331,7 +331,7 @@ def _grade(args: argparse.Namespace) -> int:
                             progress=progress, scheduler=args.scheduler)
     counts: dict[str, int] = {}
     for record in run.records:
-        counts[record["status"]] = counts.get(record["status"], 0) + 1
+        counts[record.status] = counts.get(record.status, 0) + 1
     print(f"{len(run.records)} rows ({run.skipped} unchanged since the last run): "
           + ", ".join(f"{n} {status}" for status, n in sorted(counts.items())))
     if not run.sandboxed:

@@ -6,5 +6,7 @@
 * :mod:`~adaptive_audit.grading.worker`: runs inside the sandbox: executes a notebook
   and extracts its answers as data;
 * :mod:`~adaptive_audit.grading.grader`: the batch: parallel, resumable, gradebook;
-* :mod:`~adaptive_audit.grading.feedback`: feedback per student and the summary.
+* :mod:`~adaptive_audit.grading.feedback`: feedback per student and the summary;
+* :mod:`~adaptive_audit.grading.cluster`: the same jobs on a Dask cluster;
+* :mod:`~adaptive_audit.grading.lms`: grades and feedback for Canvas and Moodle.
 """

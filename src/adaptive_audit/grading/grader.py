@@ -43,6 +43,8 @@ from adaptive_audit.grading import jobs, records, sandbox
 from adaptive_audit.grading.records import (
     RESULT_FORMAT,
     STATUSES,
+    GradeRecord,
+    GradeStatus,
     gradebook_text,
     spreadsheet_text,
 )
@@ -57,7 +59,8 @@ from adaptive_audit.grading.submissions import (
 )
 
 __all__ = ["GradeSettings", "Submission", "GradeRun", "discover", "grade_submissions",
-           "STATUSES", "RESULT_FORMAT", "checks_fingerprint", "spreadsheet_text"]
+           "STATUSES", "GradeStatus", "GradeRecord", "RESULT_FORMAT", "checks_fingerprint",
+           "spreadsheet_text"]
 
 #: The gradebook's text (kept under its old name for the tests that read it).
 _gradebook = gradebook_text
@@ -67,7 +70,7 @@ _gradebook = gradebook_text
 class GradeRun:
     """What a run produced: one record per submission, and the output paths."""
 
-    records: tuple[dict[str, Any], ...]
+    records: tuple[GradeRecord, ...]
     skipped: int
     paths: dict[str, Path]
     sandboxed: bool
@@ -113,18 +116,13 @@ def _requests(variant: dict[int, dict[str, float]]) -> dict[str, Any]:
 
 
 
-def _stored(path: Path, key: str) -> dict[str, Any] | None:
+def _stored(path: Path, key: str) -> GradeRecord | None:
     """The stored result at ``path`` if it is whole, of this layout, and has ``key``."""
     try:
-        raw = read_notebook_bytes(path)
-        previous = json.loads(raw)
+        record = GradeRecord.from_dict(json.loads(read_notebook_bytes(path)))
     except (OSError, ValueError, RecursionError):
         return None
-    if not isinstance(previous, dict) or previous.get("key") != key or \
-            previous.get("format") != RESULT_FORMAT:
-        return None
-    return previous
-
+    return record if record.key == key else None
 
 
 def grade_submissions(directory: str | Path, out: str | Path,
@@ -182,7 +180,7 @@ def grade_submissions(directory: str | Path, out: str | Path,
             sandboxed, sandbox_text = _cluster_sandbox(client)
         (target / "results").mkdir(parents=True, exist_ok=True)
         (target / "feedback").mkdir(parents=True, exist_ok=True)
-        done_records: dict[str, dict[str, Any]] = {}
+        done_records: dict[str, GradeRecord] = {}
         todo = []
         checks = checks_fingerprint()
         for submission in submissions:
@@ -190,7 +188,7 @@ def grade_submissions(directory: str | Path, out: str | Path,
                 if STUDENT_ID.match(submission.student) else {}
             key = _key(submission, variant, chosen, sandboxed, checks)
             previous = _stored(target / "results" / f"{submission.file}.json", key)
-            if previous is not None and previous.get("status") not in records.RETRIED and \
+            if previous is not None and previous.status not in records.RETRIED and \
                     (target / "feedback" / f"{submission.file}.html").is_file():
                 done_records[submission.name] = previous
                 continue
@@ -199,21 +197,23 @@ def grade_submissions(directory: str | Path, out: str | Path,
         paths = {"gradebook": target / "gradebook.csv", "summary": target / "summary.html",
                  "results": target / "results", "feedback": target / "feedback"}
 
-        def ordered() -> list[dict[str, Any]]:
+        def ordered() -> list[GradeRecord]:
             rows = [done_records[s.name] for s in submissions if s.name in done_records]
             present = {s.student for s in submissions}
             rows += [records.no_submission(student, sandboxed) for student in roster
                      if student.id not in present]
             return rows
 
-        def finish(record: dict[str, Any]) -> None:
-            feedback_files = feedback.write_feedback(record, target / "feedback",
-                                                     pdf=chosen.pdf)
-            record["feedback"] = [str(p.relative_to(target)) for p in feedback_files]
-            write_text_atomically(target / "results" / f"{record['file']}.json",
-                                  json.dumps(record, indent=1))
-            done_records[record["submission"]] = record
+        def finish(record: GradeRecord) -> GradeRecord:
+            written = feedback.write_feedback(record, target / "feedback", pdf=chosen.pdf)
+            record = record.replace(
+                feedback=tuple(str(p.relative_to(target)) for p in written.files),
+                message="; ".join(filter(None, [record.message, written.problem])))
+            write_text_atomically(target / "results" / f"{record.file}.json",
+                                  json.dumps(record.as_dict(), indent=1))
+            done_records[record.submission] = record
             write_text_atomically(paths["gradebook"], gradebook_text(ordered()))
+            return record
 
         if progress is not None:
             progress(f"{len(submissions)} submission(s): {len(todo)} to grade, {skipped} "
@@ -222,18 +222,17 @@ def grade_submissions(directory: str | Path, out: str | Path,
         results = _run_locally(todo, chosen, sandboxed, students) if client is None else \
             _run_on_cluster(client, todo, chosen, sandboxed, students)
         for done, (submission, key, record) in enumerate(results, start=1):
-            record["key"] = key
             try:
-                finish(record)
+                record = finish(record.replace(key=key))
             except Exception as error:
-                record = {**records.grader_error(submission, error, sandboxed), "key": key}
-                finish(record)
+                record = finish(records.grader_error(submission, error, sandboxed)
+                                .replace(key=key))
             if progress is not None:
                 filled = round(20 * done / len(todo))
                 progress(f"[{done}/{len(todo)}] {'#' * filled}{'.' * (20 - filled)} "
-                         f"{submission.name}: {record['status']}, "
-                         f"{record['score']:g}/{record['points']:g} points "
-                         f"({record['seconds']:.1f} s)")
+                         f"{submission.name}: {record.status}, "
+                         f"{record.score:g}/{record.points:g} points "
+                         f"({record.seconds:.1f} s)")
     rows = ordered()
     write_text_atomically(paths["gradebook"], gradebook_text(rows))
     feedback.write_summary(rows, paths["summary"], sandboxed=sandboxed, sandbox=sandbox_text)
@@ -241,7 +240,7 @@ def grade_submissions(directory: str | Path, out: str | Path,
 
 
 _Todo = Sequence[tuple[Submission, dict[int, dict[str, float]], str]]
-_Done = Iterator[tuple[Submission, str, dict[str, Any]]]
+_Done = Iterator[tuple[Submission, str, GradeRecord]]
 
 
 def _notebooks_of(submission: Submission) -> list[tuple[str, bytes]]:
@@ -249,7 +248,7 @@ def _notebooks_of(submission: Submission) -> list[tuple[str, bytes]]:
 
 
 def _grade_one(submission: Submission, variant: dict[int, dict[str, float]],
-               context: jobs.JobContext, students: dict[str, Student]) -> dict[str, Any]:
+               context: jobs.JobContext, students: dict[str, Student]) -> GradeRecord:
     """One submission on this machine: its notebooks run in a kernel slot, then judged."""
     started = time.perf_counter()
     parts: list[dict[str, Any]] = []
@@ -316,7 +315,7 @@ def _run_on_cluster(client: Any, todo: _Todo, settings: GradeSettings, sandboxed
     tasks: dict[Any, tuple[Submission, dict[int, dict[str, float]], str]] = {}
     running = completed()
 
-    def submit_next() -> Iterator[tuple[Submission, str, dict[str, Any]]]:
+    def submit_next() -> _Done:
         """Submit until the window is full; yield rows that need no task."""
         while len(tasks) < window:
             entry = next(pending, None)

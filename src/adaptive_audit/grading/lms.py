@@ -79,7 +79,7 @@ from pathlib import Path
 from typing import Any
 
 from adaptive_audit.export import write_atomically, write_text_atomically
-from adaptive_audit.grading.grader import RESULT_FORMAT, spreadsheet_text
+from adaptive_audit.grading.records import RESULT_FORMAT, GradeRecord, spreadsheet_text
 from adaptive_audit.grading.roster import Student
 
 __all__ = ["FORMATS", "MOODLE_IDS", "CANVAS_COLUMNS", "PLAIN_COLUMNS", "GradedResult",
@@ -262,18 +262,17 @@ def _graded(folder: Path, path: Path, record: dict[str, Any]) -> GradedResult:
         raise ValueError(f"{path}: a result of format {record.get('format')!r}, this grader "
                          f"reads format {RESULT_FORMAT}; run `adaptive-audit grade` again.")
     try:
-        score, points = float(record["score"]), float(record["points"])
-        fields = [str(record[k]) for k in ("student", "name", "status", "message")]
-        stem = str(record.get("file") or "")
-    except (KeyError, TypeError, ValueError) as error:
+        result = GradeRecord.from_dict(record)
+    except ValueError as error:
         raise ValueError(f"{path}: not a whole result ({error}); run `adaptive-audit "
                          "grade` again.") from None
+    stem = result.file
     feedback: tuple[Path, ...] = ()
     if stem and Path(stem).name == stem and not stem.startswith("."):
         feedback = tuple(p for p in (folder / "feedback" / f"{stem}.html",
                                      folder / "feedback" / f"{stem}.pdf") if p.is_file())
-    return GradedResult(record["submission"], *fields[:3], score, points, fields[3],
-                        feedback)
+    return GradedResult(result.submission, result.student, result.name, str(result.status),
+                        result.score, result.points, result.message, feedback)
 
 
 def _points(graded: Sequence[GradedResult]) -> float:

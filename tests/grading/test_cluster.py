@@ -228,14 +228,14 @@ def test_a_worker_killed_twice_is_recorded(process_cluster, tmp_path):
         killer.join()
     assert len(killed) == ALLOWED_FAILURES + 1
     (row,) = run.records
-    assert row["status"] == "worker-died" and row["score"] == 0
-    assert "died 2 time(s)" in row["message"]
+    assert row.status == "worker-died" and row.score == 0
+    assert "died 2 time(s)" in row.message
     stored = json.loads((tmp_path / "out" / "results" / "slow.ipynb.json").read_text())
     assert stored["status"] == "worker-died"
     # a rerun grades it again: a worker's death is not kept as the submission's result
     again = grade_submissions(subs, tmp_path / "out", SETTINGS, scheduler=address)
     assert again.skipped == 0
-    assert again.records[0]["status"] == "graded" and again.records[0]["score"] == 7
+    assert again.records[0].status == "graded" and again.records[0].score == 7
 
 
 # -- sweeps ------------------------------------------------------------------------------

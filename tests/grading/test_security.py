@@ -25,7 +25,7 @@ from adaptive_audit.grading.grader import spreadsheet_text
 from adaptive_audit.grading.sandbox import sandbox_available
 from hostile_corpus import GOOD_P2, LIMITS, SECRET_NAME, SECRET_VALUE, corpus, notebook
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 IN_CI = bool(os.environ.get("CI"))
 NOBODY = 65534
 
