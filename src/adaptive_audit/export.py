@@ -25,6 +25,7 @@ __all__ = [
     "CASE_STUDY_COLUMNS",
     "trajectory_table",
     "case_study_table",
+    "case_study_data",
     "write_csv",
     "write_json",
     "write_text_atomically",
@@ -56,11 +57,22 @@ def case_study_table(matched: Trajectory, hidden: Trajectory
     """Return the lesson's combined table of both scenarios on their common grid."""
     if matched.time.shape != hidden.time.shape or not np.array_equal(matched.time, hidden.time):
         raise ValueError("the matched and hidden trajectories must share one time grid.")
-    data = np.column_stack([matched.time, matched.reference, matched.x, hidden.x,
-                            matched.theta_hat[:, 0], matched.theta_hat[:, 1],
-                            hidden.theta_hat[:, 0], hidden.theta_hat[:, 1],
-                            matched.commanded_input, hidden.commanded_input])
+    data = case_study_data(matched.time, matched.reference,
+                           *((run.x, run.theta_hat[:, 0], run.theta_hat[:, 1],
+                              run.commanded_input) for run in (matched, hidden)))
     return CASE_STUDY_COLUMNS, data
+
+
+def case_study_data(time: np.ndarray, reference: np.ndarray,
+                    matched: Sequence[np.ndarray], hidden: Sequence[np.ndarray]
+                    ) -> np.ndarray:
+    """The lesson's combined table in the order of :data:`CASE_STUDY_COLUMNS`.
+
+    ``matched`` and ``hidden`` are each ``(x, theta1_hat, theta2_hat, u_c)`` sampled
+    on ``time``; the library's case study and the block-diagram port both write it.
+    """
+    (x_m, t1_m, t2_m, u_m), (x_h, t1_h, t2_h, u_h) = matched, hidden
+    return np.column_stack([time, reference, x_m, x_h, t1_m, t2_m, t1_h, t2_h, u_m, u_h])
 
 
 def write_csv(path: str | Path, columns: Sequence[str], data: np.ndarray) -> Path:

@@ -25,7 +25,9 @@ import numpy as np
 from adaptive_audit.simulate import Trajectory
 
 __all__ = [
+    "rms_error",
     "rms_tracking_error",
+    "trailing_window",
     "steady_state_error",
     "parameter_error_norm",
     "final_parameter_error",
@@ -37,13 +39,29 @@ __all__ = [
 ]
 
 
+def rms_error(x: np.ndarray, reference: np.ndarray) -> float:
+    """Return ``sqrt(mean((x_i - r_i)^2))`` over the samples where ``x`` is finite.
+
+    The lesson's RMS, for any sampled state and reference (a port's CSV columns, a
+    plant of :mod:`adaptive_audit.plants`).
+    """
+    finite = np.isfinite(x)
+    return float(np.sqrt(np.mean((x[finite] - reference[finite]) ** 2)))
+
+
 def rms_tracking_error(trajectory: Trajectory) -> float:
     """Return ``sqrt(mean(e_i^2))`` over the finite output samples (the lesson's RMS)."""
-    error = trajectory.error[trajectory.finite]
-    return float(np.sqrt(np.mean(error**2)))
+    return rms_error(trajectory.x, trajectory.reference)
 
 
-def _trailing(trajectory: Trajectory, window: float) -> np.ndarray:
+def trailing_window(trajectory: Trajectory, window: float) -> np.ndarray:
+    """Mask of the finite samples in the last ``window`` seconds of ``trajectory``.
+
+    Raises
+    ------
+    ValueError
+        If ``window`` is not a positive number of seconds.
+    """
     if not (isinstance(window, (int, float)) and math.isfinite(window) and window > 0):
         raise ValueError(f"`window` must be a positive number of seconds; got {window!r}.")
     return trajectory.finite & (trajectory.time >= trajectory.time[-1] - window)
@@ -55,7 +73,7 @@ def steady_state_error(trajectory: Trajectory, window: float = 5.0) -> float:
     This peak is what compares with an ultimate-bound radius.  A run that diverged
     before the window has no finite sample there, and its error is ``inf``.
     """
-    mask = _trailing(trajectory, window)
+    mask = trailing_window(trajectory, window)
     if not mask.any():
         return math.inf
     return float(np.max(np.abs(trajectory.error[mask])))
@@ -79,7 +97,7 @@ def estimate_drift_rate(trajectory: Trajectory, window: float = 5.0) -> float:
     means the estimates are still being pushed somewhere (Section 17, point 2).
     ``NaN`` if fewer than two finite samples lie in the window.
     """
-    mask = _trailing(trajectory, window)
+    mask = trailing_window(trajectory, window)
     if mask.sum() < 2:
         return math.nan
     slopes = np.polyfit(trajectory.time[mask], trajectory.theta_hat[mask], 1)[0]
@@ -95,7 +113,7 @@ def excitation_level(trajectory: Trajectory, window: float | None = None) -> flo
     when this stays bounded away from zero; only then do the estimates converge
     to the true parameters.  Units: those of ``phi`` squared.
     """
-    mask = trajectory.finite if window is None else _trailing(trajectory, window)
+    mask = trajectory.finite if window is None else trailing_window(trajectory, window)
     if mask.sum() < 2:
         return math.nan
     time = trajectory.time[mask]
@@ -113,7 +131,7 @@ def residual_bound(trajectory: Trajectory, window: float | None = None) -> float
     rest while ``u_c(0) = r'(0) - k e(0)``, so ``|Delta(0)|`` grows with ``k``).
     ``NaN`` if the window holds no finite sample.
     """
-    mask = trajectory.finite if window is None else _trailing(trajectory, window)
+    mask = trajectory.finite if window is None else trailing_window(trajectory, window)
     if not mask.any():
         return math.nan
     return float(np.max(np.abs(trajectory.residual[mask])))
