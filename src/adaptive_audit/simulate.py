@@ -333,6 +333,8 @@ def _stage_rate(p: _LoopParameters, hidden: bool, freeze: bool
     return rate
 
 
+_power = np.power
+
 #: :data:`~adaptive_audit.models.BASIS_FUNCTIONS` on one float, bit for bit what numpy
 #: gives on an array: ``x**3`` goes through numpy's power (its SIMD pow differs from
 #: libm's in the last bit for a few per cent of arguments), and so does ``tanh``;
@@ -341,7 +343,7 @@ _SCALAR_BASIS: dict[str, Callable[[float], float]] = {
     "1": lambda x: 1.0,
     "x": lambda x: x,
     "x^2": lambda x: x * x,
-    "x^3": lambda x: float(np.power(x, 3)),
+    "x^3": lambda x: float(_power(x, 3.0)),  # 3.0: the int 3 costs a type resolution
     "x|x|": lambda x: x * abs(x),
     "sin(x)": math.sin,
     "cos(x)": math.cos,
@@ -353,9 +355,9 @@ def _scalar_rate(cfg: Configuration, hidden: bool) -> Callable[[float, np.ndarra
     """The right-hand side of one closed loop over plain Python floats.
 
     The equations of :func:`_loop_rates`, term for term and in the same order of
-    operations: the reference and disturbance (Section 12), the regressor of the
-    true and of the measured state (:data:`~adaptive_audit.models.BASIS_FUNCTIONS`
-    evaluated with :mod:`math`), the command ``u_c = -theta_hat^T phi + r' - k e``,
+    operations, so that the rates are the vectorised ones bit for bit: the reference
+    and disturbance (Section 12), the regressor of the true and of the measured state
+    (:data:`_SCALAR_BASIS`), the command ``u_c = -theta_hat^T phi + r' - k e``,
     the plant ``x' = theta^T phi + v + d + c psi(x)``, the hidden actuator
     ``tau z' = -z + u_c``, and the adaptive law with leakage, e-modification, dead
     zone and projection (Section 4, :mod:`adaptive_audit.controllers`).
@@ -427,6 +429,10 @@ def _scalar_rate(cfg: Configuration, hidden: bool) -> Callable[[float, np.ndarra
 
 
 # -- sampling the output grid ------------------------------------------------------
+#: One accepted step: ``(t_old, t, y_old, y, K)``, ``K`` the 13 stages of DOP853.
+_Step = tuple[float, float, np.ndarray, np.ndarray, np.ndarray]
+
+
 class _SampledDOP853(DOP853):
     """scipy's DOP853, unchanged, that keeps the stages of every accepted step.
 
@@ -438,8 +444,7 @@ class _SampledDOP853(DOP853):
     """
 
     def __init__(self, fun: Callable[..., Any], t0: float, y0: np.ndarray, t_bound: float,
-                 *, steps: list[tuple[float, float, np.ndarray, np.ndarray, np.ndarray]],
-                 **options: Any) -> None:
+                 *, steps: list[_Step], **options: Any) -> None:
         super().__init__(fun, t0, y0, t_bound, **options)
         self._steps = steps
 
@@ -457,9 +462,6 @@ _DENSE_BLOCK = 32 * 1024
 
 #: Up to this many state components, a block's samples are evaluated in one pass.
 _GATHER_LIMIT = 16
-
-_Step = tuple[float, float, np.ndarray, np.ndarray, np.ndarray]
-
 
 def _dense_samples(steps: list[_Step], grid: np.ndarray, t_end: float,
                    rate: Callable[[np.ndarray, np.ndarray], np.ndarray],
@@ -527,11 +529,19 @@ def _dense_samples(steps: list[_Step], grid: np.ndarray, t_end: float,
             by_point = np.ascontiguousarray(coefficients.transpose(1, 2, 0))[:, :, owner]
             samples = _horner(by_point, x) + y_old.T[:, owner]
         else:
-            samples = np.empty((size, stop - first))
+            # step by step in scipy's own layout (points, components), written in place
+            by_point = np.empty((stop - first, size))
             for k in np.flatnonzero(counts):
                 lo, hi = starts[begin + k] - first, stops[begin + k] - first
-                x = (grid[first + lo:first + hi] - t_old[k]) / h[k]
-                samples[:, lo:hi] = _horner(coefficients[k][:, :, None], x) + y_old[k][:, None]
+                x = ((grid[first + lo:first + hi] - t_old[k]) / h[k])[:, None]
+                rest = 1 - x
+                y = by_point[lo:hi]
+                y[...] = 0.0
+                for i, f in enumerate(reversed(coefficients[k])):
+                    y += f
+                    y *= x if i % 2 == 0 else rest
+                y += y_old[k]
+            samples = np.ascontiguousarray(by_point.T)
         stacked = samples.reshape(4, members, -1)
         for member, output in enumerate(outputs):
             output[:, first:stop] = stacked[:, member]
@@ -613,7 +623,7 @@ def _integrate(rate: Callable[[float, np.ndarray], Any], y0: np.ndarray, cfg: Co
     members = y0.size // 4
     span = (0.0, cfg.final_time)
     if cfg.method == "DOP853":
-        steps: list[tuple[float, float, np.ndarray, np.ndarray, np.ndarray]] = []
+        steps: list[_Step] = []
         solution = solve_ivp(rate, span, y0, method=_SampledDOP853, steps=steps, **options)
         return solution, _dense_samples(steps, grid, float(solution.t[-1]),
                                         _stage_rate(params, hidden, freeze), members)
