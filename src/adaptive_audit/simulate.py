@@ -526,8 +526,9 @@ def _dense_samples(steps: list[_Step], grid: np.ndarray, t_end: float,
         if size <= _GATHER_LIMIT:
             owner = np.repeat(np.arange(count), counts)
             x = (grid[first:stop] - t_old[owner]) / h[owner]
-            by_point = np.ascontiguousarray(coefficients.transpose(1, 2, 0))[:, :, owner]
-            samples = _horner(by_point, x) + y_old.T[:, owner]
+            # np.take keeps the result C-ordered (fancy indexing would stride it)
+            by_point = np.take(np.ascontiguousarray(coefficients.transpose(1, 2, 0)), owner, axis=2)
+            samples = _horner(by_point, x) + np.take(y_old.T, owner, axis=1)
         else:
             # step by step in scipy's own layout (points, components), written in place
             by_point = np.empty((stop - first, size))
