@@ -10,6 +10,7 @@ from __future__ import annotations
 import csv
 import hashlib
 import os
+import sys
 from pathlib import Path
 
 from adaptive_audit.exercises import problems
@@ -55,3 +56,31 @@ def _expected(run) -> dict[str, str]:
     return {k: v for k, v in EXPECTED_STATUS.items()
             if run.sandboxed or k not in UNSAFE_WITHOUT_SANDBOX}
 
+
+
+#: The unprivileged user the security tests grade as (and whose limits they check).
+NOBODY = 65534
+
+
+def closed_ancestor(path: Path) -> Path | None:
+    """The highest folder above ``path`` that other users may not enter, if any."""
+    for parent in reversed(path.parents):
+        if parent != Path("/") and not parent.stat().st_mode & 0o001:
+            return parent
+    return None
+
+
+def as_nobody(command: list[str]) -> list[str]:
+    """``command`` run as ``nobody`` (by root), with this interpreter reachable."""
+    command = ["setpriv", f"--reuid={NOBODY}", f"--regid={NOBODY}", "--clear-groups",
+               "--inh-caps=-all", "--bounding-set=-all", "--", *command]
+    closed = closed_ancestor(Path(sys.base_prefix).resolve())
+    if closed is not None:
+        # the interpreter lives below a folder only root may enter (/root/.pyenv):
+        # show the unprivileged user that folder's interpreter, and nothing else
+        base = Path(sys.base_prefix).resolve()
+        folders = [f for f in reversed(base.parents) if f.is_relative_to(closed)]
+        command = ["bwrap", "--dev-bind", "/", "/", "--tmpfs", str(closed),
+                   *[a for f in folders[1:] for a in ("--perms", "0755", "--dir", str(f))],
+                   "--ro-bind", str(base), str(base), "--", *command]
+    return command

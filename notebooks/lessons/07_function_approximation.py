@@ -34,11 +34,9 @@ import numpy as np
 from adaptive_audit import ultimate_bound_radius
 from adaptive_audit.claims import claim
 from adaptive_audit.plants.approximation import GaussianNetwork, best_weights, simulate_rbf_control
+from adaptive_audit.plants.nonlinearities import approximation_target
 
-
-def plant(x):
-    """The nonlinearity the controller does not know."""
-    return np.sin(2 * x) + 0.25 * x**3
+plant = approximation_target  # f(x) = sin 2x + x^3/4, which the controller does not know
 
 
 network = GaussianNetwork.on_domain((-2.0, 2.0), 15)  # Omega = [-2, 2], as in Problem 6

@@ -23,11 +23,11 @@ import pytest
 
 from adaptive_audit.grading.grader import spreadsheet_text
 from adaptive_audit.grading.sandbox import sandbox_available
+from grading_support import NOBODY, as_nobody
 from hostile_corpus import GOOD_P2, LIMITS, SECRET_NAME, SECRET_VALUE, corpus, notebook
 
 ROOT = Path(__file__).resolve().parents[2]
 IN_CI = bool(os.environ.get("CI"))
-NOBODY = 65534
 
 #: Peak resident memory the grader process itself may reach [MiB]: the corpus sends
 #: gigabytes of output and allocates gigabytes in kernels; none of it reaches here.
@@ -103,30 +103,13 @@ def _grade(subs: Path, out: Path, as_user: int | None) -> dict:
     command = [sys.executable, "-c", _RUNNER, str(subs), str(out), json.dumps(LIMITS)]
     environment = {**os.environ, SECRET_NAME: SECRET_VALUE}
     if as_user is not None:
-        command = ["setpriv", f"--reuid={as_user}", f"--regid={as_user}", "--clear-groups",
-                   "--inh-caps=-all", "--bounding-set=-all", "--", *command]
-        closed = _closed_ancestor(Path(sys.base_prefix).resolve())
-        if closed is not None:
-            # the interpreter lives below a folder only root may enter (/root/.pyenv):
-            # show the unprivileged grader that folder's interpreter, and nothing else
-            base = Path(sys.base_prefix).resolve()
-            folders = [f for f in reversed(base.parents) if f.is_relative_to(closed)]
-            command = ["bwrap", "--dev-bind", "/", "/", "--tmpfs", str(closed),
-                       *[a for f in folders[1:] for a in ("--perms", "0755", "--dir", str(f))],
-                       "--ro-bind", str(base), str(base), "--", *command]
+        assert as_user == NOBODY
+        command = as_nobody(command)
         environment["HOME"] = str(subs.parent)
     result = subprocess.run(command, capture_output=True, text=True, env=environment,
                             timeout=900, cwd=subs.parent)
     assert result.returncode == 0, result.stderr[-3000:]
     return json.loads(result.stdout.strip().splitlines()[-1])
-
-
-def _closed_ancestor(path: Path) -> Path | None:
-    """The highest folder above ``path`` that other users may not enter, if any."""
-    for parent in reversed(path.parents):
-        if parent != Path("/") and not parent.stat().st_mode & 0o001:
-            return parent
-    return None
 
 
 def _rows(out: Path) -> dict[str, dict[str, str]]:

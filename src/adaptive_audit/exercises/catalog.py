@@ -11,18 +11,16 @@ exercise set that the grader's sandbox shows a submission's kernel.
 
 from __future__ import annotations
 
-import numpy as np
-
 from adaptive_audit.exercises.spec import Answer, Check, Problem
+from adaptive_audit.plants.nonlinearities import approximation_target
 
 __all__ = ["public_problems", "rbf_unknown_function", "P1_SYMBOLS"]
 
 P1_SYMBOLS = ("x", "r", "r_dot", "k", "gamma1", "gamma2", "theta1_hat", "theta2_hat")
 
 
-def rbf_unknown_function(x: np.ndarray) -> np.ndarray:
-    """``f(x) = sin 2x + x^3 / 4``, the function notebook 07's network learns."""
-    return np.sin(2 * x) + 0.25 * x**3
+#: ``f(x) = sin 2x + x^3 / 4``, the function notebook 07's network learns (Problem 6).
+rbf_unknown_function = approximation_target
 
 
 #: Problem 3's options: the methods of the course a student picks from.

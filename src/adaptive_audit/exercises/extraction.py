@@ -23,10 +23,12 @@ HOOK_REMOVED = "(the profile hook was removed)"
 LIBRARY = "adaptive_audit"
 
 #: Files of the package a student's implementation may call, relative to its folder:
-#: the notebook helpers and the problems' declared data (``rbf_unknown_function``),
-#: which compute no answer, and the declaration, extraction and comparison of answers
-#: (``exercises/spec.py`` and the modules it gathers).
+#: the notebook helpers and the problems' declared data (``rbf_unknown_function``, in
+#: ``plants/nonlinearities.py``), which compute no answer, and the declaration,
+#: extraction and comparison of answers (``exercises/spec.py`` and the modules it
+#: gathers).
 STUDENT_HELPERS = ("__init__.py", "exercises/__init__.py", "exercises/catalog.py",
+                   "plants/nonlinearities.py",
                    "exercises/spec.py", "exercises/declarations.py",
                    "exercises/expressions.py", "exercises/comparison.py",
                    "exercises/judging.py", "exercises/extraction.py")

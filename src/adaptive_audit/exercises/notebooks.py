@@ -17,7 +17,7 @@ from __future__ import annotations
 import copy
 from typing import Any
 
-__all__ = ["BEGIN", "END", "SOLUTION_TAG", "HIDDEN_TAG", "strip_solutions",
+__all__ = ["BEGIN", "END", "SOLUTION_TAG", "HIDDEN_TAG", "strip_solutions", "clear_outputs",
            "student_notebook"]
 
 BEGIN = "### BEGIN SOLUTION"
@@ -58,6 +58,15 @@ def strip_solutions(source: str, where: str = "cell") -> str:
     return "\n".join(kept)
 
 
+def clear_outputs(cell: Any) -> Any:
+    """``cell`` as never run: a code cell loses its outputs, count and timings."""
+    if cell.cell_type == "code":
+        cell.outputs = []
+        cell.execution_count = None
+    cell.metadata.pop("execution", None)
+    return cell
+
+
 def student_notebook(solution: Any) -> Any:
     """The student version of ``solution`` (an nbformat notebook), unexecuted."""
     student = copy.deepcopy(solution)
@@ -74,10 +83,7 @@ def student_notebook(solution: Any) -> Any:
             new.metadata["tags"] = [*sorted(tags - {SOLUTION_TAG}), "answer"]
         elif cell.cell_type == "code":
             new.source = strip_solutions(cell.source, f"cell {index}")
-        if new.cell_type == "code":
-            new.outputs = []
-            new.execution_count = None
-        new.metadata.pop("execution", None)
+        clear_outputs(new)
         cells.append(new)
     student.cells = cells
     student.metadata["adaptive_audit"] = {"generated_from_solutions": True}

@@ -42,10 +42,10 @@ def set_parameters(notebook: nbformat.NotebookNode, variant: dict[int, dict[str,
 
 
 def _clean(notebook: nbformat.NotebookNode) -> nbformat.NotebookNode:
+    from adaptive_audit.exercises.notebooks import clear_outputs
+
     for cell in notebook.cells:
-        if cell.cell_type == "code":
-            cell.outputs = []
-            cell.execution_count = None
+        clear_outputs(cell)
     return notebook
 
 

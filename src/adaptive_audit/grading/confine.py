@@ -65,11 +65,20 @@ class Limits:
 
 
 def _processes_of(uid: int) -> int:
+    """The processes of ``uid``: those this process may inspect, with that owner.
+
+    Inside a user namespace (the unprivileged sandbox), the processes of users it does
+    not map show the overflow uid (65534, ``nobody``).  Counting them as ``nobody``'s
+    would raise the fallback's ``RLIMIT_NPROC`` by every other process on the machine;
+    reading a process's namespace link needs ptrace access, which another user's
+    process refuses, so only this uid's own processes are counted.
+    """
     count = 0
     for entry in os.scandir("/proc"):
         if entry.name.isdigit():
             with contextlib.suppress(OSError):
                 if entry.stat().st_uid == uid:
+                    os.readlink(f"/proc/{entry.name}/ns/user")
                     count += 1
     return count
 

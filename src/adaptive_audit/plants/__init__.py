@@ -8,6 +8,7 @@
   (Section 7);
 * :mod:`.indistinguishability` -- plants that agree on the data (Section 8);
 * :mod:`.approximation` -- the Gaussian RBF controller on a compact set (Section 9);
+* :mod:`.nonlinearities` -- the example nonlinearities, written once;
 * :mod:`.integration` -- the one integration helper they share: ``solve_ivp`` on a
   fixed output grid, a terminal event at a state bound, ``NaN`` after an escape.
 

@@ -24,6 +24,7 @@ from adaptive_audit.plants.backstepping import simulate_actuator_aware, simulate
 from adaptive_audit.plants.failure_models import simulate_input_direction, simulate_zero_dynamics
 from adaptive_audit.plants.indistinguishability import simulate_plant_pair
 from adaptive_audit.plants.nonlinear_parameterization import simulate_local_gradient
+from adaptive_audit.plants.nonlinearities import approximation_target
 from adaptive_audit.plants.rohrs import simulate_rohrs
 from adaptive_audit.simulate import simulate
 
@@ -194,12 +195,8 @@ def _hidden_mode() -> tuple[str, str, bool, bool, dict[str, float]]:
 
 def _outside_domain() -> tuple[str, str, bool, bool, dict[str, float]]:
     network = GaussianNetwork.on_domain((-2.0, 2.0), 15)
-
-    def unknown(x: np.ndarray) -> np.ndarray:
-        return np.sin(2 * x) + 0.25 * x**3
-
-    leaving = simulate_rbf_control(unknown, network, reference_amplitude=3.0)
-    governed = simulate_rbf_control(unknown, network, reference_amplitude=3.0,
+    leaving = simulate_rbf_control(approximation_target, network, reference_amplitude=3.0)
+    governed = simulate_rbf_control(approximation_target, network, reference_amplitude=3.0,
                                     governor_radius=1.8)
     peak = float(np.max(np.abs(governed.x)))
     return (f"RBF on |x| <= 2, r = 3 sin 0.5t: escapes at t = {leaving.divergence_time:.2f} s",
