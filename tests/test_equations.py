@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import base64
+import subprocess
+import sys
 
 import pytest
 
@@ -20,8 +22,15 @@ def test_every_equation_is_an_offline_svg(name):
 
 
 def test_svg_is_byte_stable():
+    """A rebuilt report changes nothing: the same SVG bytes in another process (which
+    matplotlib's default random clip-path ids and date metadata would break)."""
     source = EQUATIONS["lyapunov"]
-    assert equation_svg.__wrapped__(source) == equation_svg.__wrapped__(source)
+    here = equation_svg.__wrapped__(source)
+    code = ("import sys; from adaptive_audit.report.equations import equation_svg; "
+            "sys.stdout.write(equation_svg.__wrapped__(sys.argv[1]))")
+    there = subprocess.run([sys.executable, "-c", code, source], capture_output=True,
+                           text=True, check=True, timeout=120).stdout
+    assert there == here and "<dc:date>" not in here
 
 
 def test_bad_mathtext_is_a_value_error():

@@ -102,9 +102,12 @@ def code_fingerprint() -> str:
     """SHA-256 over the package's files (the library, its templates and the ports'
     sources, which are package data) and the numerical libraries' versions."""
     digest = hashlib.sha256()
-    root = Path(__file__).resolve().parent
+    root = Path(__file__).resolve().parent.parent  # the package, not only report/
+    # the handed-out notebooks and the grader compute nothing the report shows
+    skipped = (root / "exercises" / "handout", root / "grading")
     for path in sorted(p for p in root.rglob("*") if p.is_file()
-                       and "__pycache__" not in p.parts):
+                       and "__pycache__" not in p.parts
+                       and not any(p.is_relative_to(s) for s in skipped)):
         digest.update(str(path.relative_to(root)).encode())
         digest.update(path.read_bytes())
     for name in _PACKAGES:
