@@ -2,7 +2,8 @@
 
 1. Both scenarios of the case study (T = 20 s, the lesson's defaults), in-process: two
    :func:`simulate` calls against a plain Python fixed-step RK4 loop written like the
-   lesson's script (Section 12).  Medians of ``--repeats`` runs, the two interleaved.
+   lesson's script (Section 12).  Medians of ``--repeats`` rounds, interleaved (the
+   RK4 loop in every third round).
 2. A sweep over N values of the actuator time constant through the batch API
    (:func:`sweep`), against a loop of N single :func:`simulate` runs that computes
    the same metrics.
@@ -96,11 +97,18 @@ def load_commit(commit: str) -> types.ModuleType:
     return modules["simulate"]
 
 
-def median_times(works: dict[str, Callable[[], Any]], repeats: int) -> dict[str, list[float]]:
-    """Time each work ``repeats`` times, interleaved, so that load from others hits all."""
+def interleaved_times(works: dict[str, tuple[Callable[[], Any], int]],
+                      repeats: int) -> dict[str, list[float]]:
+    """Time the works in turn, ``repeats`` rounds, so that load from others hits all.
+
+    A work given as ``(work, every)`` runs in every ``every``-th round only (the slow
+    baseline), always interleaved with the others.
+    """
     times: dict[str, list[float]] = {name: [] for name in works}
-    for _ in range(repeats):
-        for name, work in works.items():
+    for round_ in range(repeats):
+        for name, (work, every) in works.items():
+            if round_ % every:
+                continue
             start = time.perf_counter()
             work()
             times[name].append(time.perf_counter() - start)
@@ -119,8 +127,8 @@ def max_difference(a: Any, b: Any) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--configs", type=int, default=1000, help="sweep size (default 1000)")
-    parser.add_argument("--repeats", type=int, default=9,
-                        help="repeats of the single runs (the RK4 loop runs a third as often)")
+    parser.add_argument("--repeats", type=int, default=15,
+                        help="rounds of the single runs (the RK4 loop runs in every third)")
     parser.add_argument("--before", metavar="COMMIT",
                         help="also time this commit's simulate.py (loaded from git)")
     parser.add_argument("--skip-loop", action="store_true",
@@ -136,21 +144,20 @@ def main() -> None:
     }
 
     print("both scenarios at the defaults, T = 20 s, dt = 1e-3 (medians) ...", flush=True)
-    works: dict[str, Callable[[], Any]] = {
-        "library": lambda: (simulate(cfg, "matched"), simulate(cfg, "hidden"))}
+    works: dict[str, tuple[Callable[[], Any], int]] = {
+        "library": (lambda: (simulate(cfg, "matched"), simulate(cfg, "hidden")), 1),
+        "lesson_rk4": (lambda: (lesson_style_rk4(False, cfg), lesson_style_rk4(True, cfg)), 3)}
     if before is not None:
-        works["before"] = lambda: (before.simulate(cfg, "matched"), before.simulate(cfg, "hidden"))
-    times = median_times(works, args.repeats)
-    times.update(median_times(
-        {"lesson_rk4": lambda: (lesson_style_rk4(False, cfg), lesson_style_rk4(True, cfg))},
-        max(1, args.repeats // 3)))
+        works["before"] = (lambda: (before.simulate(cfg, "matched"),
+                                    before.simulate(cfg, "hidden")), 1)
+    times = interleaved_times(works, args.repeats)
     single = {name: statistics.median(values) for name, values in times.items()}
-    runs = works["library"]()
+    runs = works["library"][0]()
     rms = [rms_tracking_error(run) for run in runs]
     print(f"  library (solve_ivp DOP853):    {single['library'] * 1e3:8.1f} ms   "
           f"RMS {rms[0]:.6f} {rms[1]:.6f}")
     if before is not None:
-        previous = works["before"]()
+        previous = works["before"][0]()
         agreement = max(max_difference(a, b) for a, b in zip(runs, previous))
         print(f"  {args.before[:7]} (before):          {single['before'] * 1e3:8.1f} ms   "
               f"max |difference| {agreement:.1e}")
