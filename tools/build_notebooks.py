@@ -71,9 +71,13 @@ def convert(source: Path) -> nbformat.NotebookNode:
 
 
 def execute(notebook: nbformat.NotebookNode, folder: Path, timeout: int = 600) -> None:
+    # The explorers' widgets live only in a running kernel: their state is not stored
+    # (the notebook keeps the figure as a PNG, which an exported page shows).
     client = NotebookClient(notebook, timeout=timeout, kernel_name=KERNEL["name"],
-                            resources={"metadata": {"path": str(folder)}})
+                            resources={"metadata": {"path": str(folder)}},
+                            store_widget_state=False)
     client.execute()
+    notebook.metadata.pop("widgets", None)
     for cell in notebook.cells:
         cell.metadata.pop("execution", None)
 

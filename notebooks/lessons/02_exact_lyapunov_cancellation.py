@@ -40,6 +40,7 @@ from adaptive_audit import (
 )
 from adaptive_audit.claims import claim
 from adaptive_audit.claims import summary as claims_summary
+from adaptive_audit.explorers import lyapunov_explorer
 
 # %% [markdown]
 # ## The derivation
@@ -119,6 +120,17 @@ ax.plot(run.time, run.lyapunov[0] - dissipated, "k--", lw=1,
 ax.set(xlabel="time [s]", ylabel="V", title="The Lyapunov identity along the matched loop")
 ax.legend()
 plt.show()
+
+# %% [markdown]
+# ## Explore: the identity for any $\Gamma$ and $k$
+#
+# The derivation never used the values of $\Gamma$ and $k$, only their signs. Try it:
+# the sliders re-run the loop when you release them (in a notebook opened without a
+# kernel, this is the figure at the lesson's values).
+
+# %%
+explorer = lyapunov_explorer()
+explorer.show()
 
 # %% [markdown]
 # ## What the proof concludes: $e \to 0$

@@ -49,6 +49,7 @@ from adaptive_audit import (
 )
 from adaptive_audit.claims import claim
 from adaptive_audit.claims import summary as claims_summary
+from adaptive_audit.explorers import residuals_explorer
 
 # %% [markdown]
 # ## The derivation, step by step
@@ -386,6 +387,18 @@ claim(f"the command's peak at k = 80 is {table[-1, 6]:.1f}, above 15",
       table[-1, 6] > 15)
 claim("the command's noise (std over 10-20 s) grows with k from k = 5 on",
       np.all(np.diff(table[3:, 5]) > 0))
+
+# %% [markdown]
+# ## Explore: the slab, drift and the ultimate bound
+#
+# One run of the disturbed matched plant, drawn three ways: $|e|$ against the radius,
+# the $(e, s)$ plane with the slab, and the estimates. The sliders re-run it when you
+# release them (without a kernel, this is the figure at $A_d = 0.5$, $k = 2$,
+# $\sigma = 0$, over 40 s).
+
+# %%
+explorer = residuals_explorer()
+explorer.show()
 
 # %% [markdown]
 # ## Summary

@@ -39,6 +39,7 @@ from adaptive_audit.plants.nonlinear_parameterization import simulate_local_grad
 from adaptive_audit.claims import claim
 from adaptive_audit.claims import summary as claims_summary
 from adaptive_audit.plants.rohrs import plant_frequency_response, simulate_rohrs
+from adaptive_audit.explorers import rohrs_explorer
 
 
 # %% [markdown]
@@ -215,6 +216,16 @@ print(f"constant r = 5: diverges at t = {large.divergence_time:.1f} s;  r = 4: "
 claim("the noise alone turns the stable r = 2 loop unstable",
       noisy.diverged and not quiet.diverged)
 claim("a constant r = 5 is unstable where r = 4 is not", large.diverged and not moderate.diverged)
+
+# %% [markdown]
+# **Explore the Rohrs loop.** The same loop over a shorter horizon, with the
+# reference's frequency and amplitude and the leakage on sliders. A Rohrs run
+# integrates the fast poles finely and takes a moment; a value visited before
+# redraws at once (without a kernel, this is the figure at the lesson's reference).
+
+# %%
+explorer = rohrs_explorer()
+explorer.show()
 
 # %% [markdown]
 # ## 6. Nonlinear parameterization

@@ -45,6 +45,7 @@ from adaptive_audit.monitors import estimate_drift, filtered_prediction_error
 from adaptive_audit.claims import claim
 from adaptive_audit.claims import summary as claims_summary
 from adaptive_audit.plotting import plot_estimates, plot_tracking
+from adaptive_audit.explorers import case_study_explorer
 
 # %% [markdown]
 # ## The lesson's experiment
@@ -316,6 +317,18 @@ claim("after the start-up transient (8 s) the hidden plant's running prediction 
 # observer, saturation logic, or a safe backup controller. It would not be left to
 # an estimator that can only move two coefficients of $x$ and $x^3$.
 #
+# ## Explore: the case study with the monitors lit
+#
+# Choose the plant, its actuator, the adaptation and feedback gains and the
+# disturbance, and watch which of the audit's online monitors flag. The sliders re-run
+# the loop when you release them (without a kernel, this is the figure at the
+# lesson's values).
+
+# %%
+explorer = case_study_explorer()
+explorer.show()
+
+# %% [markdown]
 # ## Summary
 #
 # 1. The matched loop tracks while its estimates stay far from $\theta$: tracking is

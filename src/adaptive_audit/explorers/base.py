@@ -286,7 +286,7 @@ class Explorer:
             else:
                 made[c.name] = ipywidgets.FloatSlider(
                     value=self._values[c.name], min=c.low, max=c.high, step=c.step,
-                    description=description, continuous_update=False, readout_format=".4~g",
+                    description=description, continuous_update=False, readout_format=".3g",
                     style=style, layout=layout)
         for name, widget in made.items():
             widget.observe(self._on_change(name), names="value")
