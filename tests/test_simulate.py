@@ -476,3 +476,19 @@ def test_default_runs_equal_first_implementation_bit_for_bit(first_implementatio
     reference = first_implementation.simulate(Configuration(), scenario)
     for name in ("x", "z", "theta_hat"):
         np.testing.assert_array_equal(getattr(ours, name), getattr(reference, name))
+
+
+def test_wide_batch_equals_first_implementation_bit_for_bit(first_implementation):
+    # more than _GATHER_LIMIT state components: the samples are evaluated step by step
+    import sys
+
+    core = sys.modules["adaptive_audit.simulate"]
+    configs = [Configuration(actuator_time_constant=t, leakage=s, final_time=3.0)
+               for t, s in ((0.02, 0.0), (0.05, 0.1), (0.1, 0.0), (0.2, 0.0), (0.3, 0.2),
+                            (0.5, 0.0))]
+    assert 4 * len(configs) > core._GATHER_LIMIT
+    ours = simulate_batch(configs, "hidden")
+    reference = first_implementation.simulate_batch(configs, "hidden")
+    for a, b in zip(ours, reference, strict=True):
+        for name in ("x", "z", "theta_hat"):
+            np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
