@@ -36,7 +36,7 @@ notebooks: $(STAMP)
 
 ## lab: open the notebooks in JupyterLab from the project's environment
 lab: $(STAMP)
-	$(BIN)/python -m pip install --quiet "jupyterlab>=4,<5"
+	$(BIN)/python -m pip install --quiet "jupyterlab>=4,<5" "ipywidgets>=8,<9"
 	$(BIN)/python -m jupyter lab --notebook-dir=. $(if $(filter 0,$(shell id -u)),--allow-root,)
 
 lint: $(STAMP)
