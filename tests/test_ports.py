@@ -145,6 +145,8 @@ def test_port_that_fails_to_compile(tmp_path):
                 lambda p, src, tmp, cfg, out: [str(tmp / "x")], method="test double")
     (result,) = compare_ports(Configuration(final_time=0.5), [port]).ports
     if result.status == "missing-toolchain":
+        if REQUIRE:
+            pytest.fail(f"g++: {result.message} (required in CI)")
         pytest.skip(result.message)
     assert result.status == "failed" and result.message.startswith("build failed (exit 1)")
 

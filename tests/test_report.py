@@ -229,6 +229,8 @@ def test_cross_language_table(built):
     assert _text(page, "ports.library.rms_matched") == "0.038922"
     cpp = ports["ports"][0]
     if shutil.which("g++") is None:
+        if os.environ.get("ADAPTIVE_AUDIT_REQUIRE_PORTS") == "1":
+            pytest.fail("g++ is required in CI")
         pytest.skip("g++ is not installed")
     assert cpp["status"] == "ok"
     assert _text(page, "ports.ports.0.rms_matched") == "0.038922"
@@ -317,7 +319,8 @@ def test_html_loads_in_headless_chromium(built, tmp_path):
     page = load_page(build.paths["html"], executable)
     assert page.title.startswith("Design audit")
     assert page.console_errors == [] and page.exceptions == [] and page.failed_requests == []
-    assert all(url.startswith(("file://", "data:")) for url in page.requested_urls)
+    assert page.requested_urls and all(url.startswith(("file://", "data:"))
+                                       for url in page.requested_urls)
     shot = tmp_path / "design_audit.png"
     shot.write_bytes(page.screenshot)
     image = Image.open(shot)
