@@ -8,7 +8,7 @@ import pytest
 
 from adaptive_audit.grading.grader import grade_submissions
 from adaptive_audit.grading.sandbox import sandbox_available
-from grading_support import FAST, IN_CI, ROOT, UNSAFE_WITHOUT_SANDBOX, tree_digest
+from grading_support import FAST, IN_CI, LIBRARY_P3, ROOT, UNSAFE_WITHOUT_SANDBOX, tree_digest
 from hostile_corpus import GOOD_P2, notebook
 
 
@@ -69,25 +69,5 @@ def batch(tmp_path_factory):
     return subs, out, run, before, lines
 
 
-#: Problem 3 answered with a backstepping law that asks the library for a number (the
-#: law itself is right), and a naive escape time of its own that is wrong.
-LIBRARY_P3 = """
-import math
-import sympy as sp
-structural_method = "backstepping"
-x1, r, r_dot, theta_hat, c1 = sp.symbols("x1 r r_dot theta_hat c1")
-virtual_control = r_dot - c1 * (x1 - r) - theta_hat * x1**2
-def backstepping_law(x1, x2, theta_hat, r, r_dot, r_ddot, c1, c2, gamma):
-    from adaptive_audit.metrics import optimal_young_epsilon
-    one = optimal_young_epsilon(1.0)
-    z1 = x1 - r
-    z2 = x2 - (-c1 * z1 - theta_hat * x1**2 + r_dot)
-    d1 = -c1 - 2 * theta_hat * x1
-    rate = gamma * (z1 * x1**2 - z2 * d1 * x1**2)
-    u = -z1 - c2 * z2 + d1 * (x2 + theta_hat * x1**2) - x1**2 * rate + c1 * r_dot + r_ddot
-    return one * u, rate
-def naive_escape_time(theta, x1_0):
-    return -1.0
-"""
 
 #: Submissions that only a sandbox makes harmless.

@@ -25,6 +25,7 @@ from adaptive_audit.cli import main
 from adaptive_audit.grading.cluster import ALLOWED_FAILURES, parse_scheduler
 from adaptive_audit.grading.grader import GradeSettings, grade_submissions
 from adaptive_audit.grading.roster import Student
+from grading_support import LIBRARY_P3
 from hostile_corpus import GOOD_P2, notebook
 
 pytest.importorskip("distributed")
@@ -81,12 +82,23 @@ def test_cli_bad_scheduler_exits_2(tmp_path, capsys):
     assert not (tmp_path / "out").exists()  # refused before anything was written
 
 
-def test_cli_unreachable_scheduler_exits_2(tmp_path, capsys):
+@pytest.mark.parametrize("address, message", [
+    ("tcp://127.0.0.1:9", "no scheduler answered"),
+    ("tls://127.0.0.1:9", "cannot talk to a Dask scheduler there")])  # TLS without keys
+def test_cli_unreachable_scheduler_exits_2(tmp_path, capsys, address, message):
     subs = make_batch(tmp_path)
     status = main(["grade", str(subs), "--out", str(tmp_path / "out"), "--scheduler",
-                   "tcp://127.0.0.1:9", "--quiet"])
+                   address, "--quiet"])
     err = capsys.readouterr().err
-    assert status == 2 and "no scheduler answered" in err and "Traceback" not in err
+    assert status == 2 and message in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_jobs_with_a_scheduler_is_a_usage_error(tmp_path, capsys):
+    subs = make_batch(tmp_path)
+    status = main(["grade", str(subs), "--out", str(tmp_path / "out"), "--scheduler",
+                   "local:2", "--jobs", "4", "--quiet"])
+    err = capsys.readouterr().err
+    assert status == 2 and "--jobs 4 with --scheduler local:2: choose one" in err
 
 
 @pytest.fixture(scope="module")
@@ -337,3 +349,73 @@ def test_a_worker_needs_no_instructor_material(tmp_path):
     assert part["status"] == "executed" and part["notebook"] == "alice.ipynb"
     checks = judge_answers(_merge([part]), {}, reveal=False)
     assert sum(c["awarded"] for c in checks if c["problem"] == 2) == 7
+
+
+def test_the_grader_reads_the_schedulers_rerun_count():
+    import dask
+    from distributed import Client, LocalCluster
+
+    from adaptive_audit.grading.cluster import allowed_failures
+
+    for setting in (None, ALLOWED_FAILURES):
+        overrides = {} if setting is None else \
+            {"distributed.scheduler.allowed-failures": setting}
+        with dask.config.set(overrides), LocalCluster(
+                n_workers=1, processes=False, dashboard_address=None) as cluster, \
+                Client(cluster) as client:
+            # Dask's own default (3), or what the scheduler was started with
+            assert allowed_failures(client) == (3 if setting is None else setting)
+
+
+def test_a_worker_checks_library_calls_against_its_own_install(tmp_path):
+    """The request carries the grader's package path; on a worker whose install lies
+    elsewhere the watch must still see the library call (a law that asks the library
+    for a number earns nothing)."""
+    from adaptive_audit.grading.cluster import run_remote
+    from adaptive_audit.grading.grader import _requests
+
+    requests = {n: {**r, "library_root": str(tmp_path / "elsewhere" / "adaptive_audit")}
+                for n, r in _requests({}).items()}
+    run = run_remote([("law.ipynb", notebook(LIBRARY_P3).encode())], {},
+                     GradeSettings(pdf=False, timeout=120), requests, require_sandbox=False)
+    (part,) = run.parts
+    law = part["answers"]["3"]["backstepping_law"]["value"]
+    entered = {name for results in law.values() for result in results
+               for name in result.get("library", [])}
+    assert "adaptive_audit/metrics.py:optimal_young_epsilon" in entered, law
+
+
+def test_tasks_go_only_to_workers_that_can_sandbox(local_run, tmp_path):
+    """One worker without bubblewrap (ADAPTIVE_AUDIT_NO_SANDBOX) beside one with it:
+    every submission is graded, sandboxed, as locally; none fails on the other."""
+    subs, expected = local_run
+    file = tmp_path / "scheduler.json"
+    scheduler = subprocess.Popen(
+        [sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+         "--port", "0", "--dashboard-address", "127.0.0.1:0", "--scheduler-file", str(file)],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.monotonic() + 60
+    while not file.is_file() and time.monotonic() < deadline:
+        time.sleep(0.2)
+    address = json.loads(file.read_text())["address"]
+    workers = [subprocess.Popen(
+        [sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
+         "--no-dashboard"], env={**os.environ, **extra}, stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL, start_new_session=True)
+        for extra in ({}, {"ADAPTIVE_AUDIT_NO_SANDBOX": "1"})]
+    try:
+        from distributed import Client
+
+        with Client(address) as client:
+            client.wait_for_workers(2, timeout=60)
+        lines: list[str] = []
+        run = grade_submissions(subs, tmp_path / "out", SETTINGS, roster=ROSTER,
+                                scheduler=address, progress=lines.append)
+    finally:
+        for process in (*workers, scheduler):
+            os.killpg(process.pid, signal.SIGKILL)
+            process.wait()
+    if not run.sandboxed:
+        pytest.skip(f"no sandbox here: {run.sandbox}")
+    assert "on 1 of 2 workers" in run.sandbox
+    assert gradebook(tmp_path / "out") == expected

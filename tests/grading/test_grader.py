@@ -122,7 +122,10 @@ def test_killing_a_run_loses_nothing_graded(tmp_path):
     assert finished, "no result was written before the kill"
     for path in finished:
         json.loads(path.read_text())  # whole files only: written atomically
+    state = json.loads((out / "run.json").read_text())
+    assert state["complete"] is False and len(state["submissions"]) == 4  # an export refuses
     run = grade_submissions(subs, out, GradeSettings(jobs=2, pdf=False))  # the CLI's limits
+    assert json.loads((out / "run.json").read_text())["complete"] is True
     assert run.skipped >= len(finished)
     assert {r.status for r in run.records} == {"graded"}
     assert all(r.score == 7 for r in run.records)

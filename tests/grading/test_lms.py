@@ -75,6 +75,9 @@ def write_gradebook(out: Path, rows: list[tuple[str, str, str, str, float, float
         for submission, student, name, status, score, points, message in rows:
             writer.writerow([text(submission), student, text(name), status, f"{score:g}",
                              f"{points:g}", *[""] * 9, "yes", "1.0", text(message)])
+    # the run finished (``grade_submissions`` writes this last)
+    (out / "run.json").write_text(json.dumps({"format": 2, "complete": True, "submissions": [
+        r[0] for r in rows if r[0]]}))
 
 
 @pytest.fixture()
@@ -300,6 +303,59 @@ def test_results_of_another_format_are_refused(tmp_path):
     with pytest.raises(ValueError, match=r"a.ipynb.json: a result of format 1, this grader "
                                          r"reads format 2"):
         read_graded(out)
+
+
+@pytest.mark.parametrize("fmt, options, column, value", [
+    ("canvas", [], "sis_id", "S001"), ("moodle", [], "email", "ALICE@example.edu"),
+    ("moodle", ["--moodle-id", "idnumber"], "sis_id", "S001")])
+def test_two_students_with_one_identifier_are_refused(graded, tmp_path, capsys, fmt,
+                                                      options, column, value):
+    """Otherwise one gets the other's grade (an email matches whatever its case)."""
+    text = ROSTER.replace("bob@example.edu,S002", "bob@example.edu,S002".replace(
+        "bob@example.edu" if column == "email" else "S002", value))
+    roster = tmp_path / "roster.csv"
+    roster.write_text(text)
+    out = tmp_path / "x.csv"
+    assert main(["export", str(graded), "--format", fmt, "--out", str(out), "--roster",
+                 str(roster), *options]) == 2
+    err = capsys.readouterr().err
+    assert f"students 'alice' and 'bob' have the same `{column}` {value!r}" in err
+    assert len(err.strip().splitlines()) == 1 and not out.exists()
+
+
+@pytest.mark.parametrize("value", ["=1+1", "+S002", "-17", "@S002"])
+def test_an_identifier_a_spreadsheet_would_run_is_refused(graded, tmp_path, capsys, value):
+    """Written with a defusing quote the LMS would match no one; written as it is, a
+    spreadsheet would run it: refused, naming the student."""
+    roster = tmp_path / "roster.csv"
+    roster.write_text(ROSTER.replace(",S002,", f",{value},"))
+    out = tmp_path / "x.csv"
+    assert main(["export", str(graded), "--format", "canvas", "--out", str(out), "--roster",
+                 str(roster)]) == 2
+    err = capsys.readouterr().err
+    assert f"student 'bob' (Bob_de Vries): `sis_id` {value!r} starts with" in err
+    assert not out.exists()
+
+
+def test_a_long_name_still_names_a_moodle_folder(graded, tmp_path):
+    roster = tmp_path / "roster.csv"
+    roster.write_text(ROSTER.replace("Alice Smith", "\u8a2a" * 150))
+    done = export_grades(graded, tmp_path / "m.csv", "moodle", roster=read_roster(roster),
+                         bundles=tmp_path / "zips")
+    alice = next(p for p in done.bundles if p.name.endswith("_101_assignsubmission_file_.zip"))
+    assert len(alice.name.encode()) < 255 and alice.name.startswith("\u8a2a")
+
+
+def test_a_run_that_has_not_finished_is_refused(graded):
+    """A run still going (or stopped) lists only some students: exporting it would give
+    the others no-submission and 0."""
+    state = json.loads((graded / "run.json").read_text())
+    (graded / "run.json").write_text(json.dumps({**state, "complete": False}))
+    with pytest.raises(ValueError, match="its grading run has not finished"):
+        read_graded(graded)
+    (graded / "run.json").unlink()
+    with pytest.raises(ValueError, match=r"no run\.json"):
+        read_graded(graded)
 
 
 def test_a_gradebook_row_without_its_result_is_refused(graded):

@@ -32,7 +32,8 @@ def add_commands(commands: Any) -> dict[str, Callable[[argparse.Namespace], int]
                        help="submissions graded at once (default: all cores; not with "
                             "--scheduler, whose workers do the grading)")
     grade.add_argument("--timeout", type=float, default=600.0, metavar="S",
-                       help="time limit per notebook in seconds (default: 600)")
+                       help="time limit of one submission, all its notebooks together, "
+                            "in seconds (default: 600)")
     grade.add_argument("--cell-timeout", type=float, default=120.0, metavar="S",
                        help="time limit per cell in seconds (default: 120)")
     grade.add_argument("--memory", type=int, default=4096, metavar="MB",

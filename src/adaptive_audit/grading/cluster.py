@@ -8,13 +8,16 @@ machine, judges them with the hidden checks, writes each result as it arrives an
 gradebook after it.  So:
 
 * workers need the student-facing package only (``pip install "adaptive-audit[grading,
-  cluster]"``), never the instructor's; the requests they get name the inputs the
-  student's functions are called on, as the kernel must see them anyway;
+  cluster]"``), never the instructor's: the hidden checks' expected values stay with
+  the grader; the requests name the inputs the student's functions are called on
+  (hidden ones included), as the kernel must see them anyway;
 * the notebooks' bytes travel with the task: no shared file system;
 * a worker that dies mid-job (killed, out of memory) loses nothing: the scheduler
-  reruns the task on another worker once (``distributed.scheduler.allowed-failures``
-  = 1 on a cluster started here; set it when starting your own scheduler), and a
-  second death is the row's status, ``worker-died``.
+  reruns the task on another worker (once: ``distributed.scheduler.allowed-failures``
+  = 1 on a cluster started here; set it when starting your own scheduler, whose
+  setting the grader reads and reports), and the death after the last rerun is the
+  row's status, ``worker-died``;
+* where the workers can sandbox, tasks go only to those that can.
 
 References: Dask distributed's ``Client.submit``, ``as_completed`` and ``KilledWorker``
 (https://distributed.dask.org/en/stable/client.html, .../killed.html).
@@ -39,7 +42,7 @@ from adaptive_audit.grading import jobs, sandbox
 from adaptive_audit.grading.settings import GradeSettings
 
 __all__ = ["RemoteRun", "parse_scheduler", "open_client", "run_remote", "worker_sandbox",
-           "ALLOWED_FAILURES"]
+           "allowed_failures", "ALLOWED_FAILURES"]
 
 #: Worker deaths a task survives: it is rerun once, then recorded as ``worker-died``.
 ALLOWED_FAILURES = 1
@@ -124,6 +127,11 @@ def open_client(scheduler: str, *, timeout: float = 30.0,
             except OSError as error:
                 raise ValueError(f"--scheduler {scheduler}: no scheduler answered within "
                                  f"{timeout:g} s ({str(error)[:120]}).") from None
+            except Exception as error:  # not a Dask scheduler there, or TLS without keys
+                raise ValueError(f"--scheduler {scheduler}: cannot talk to a Dask scheduler "
+                                 f"there ({type(error).__name__}: "
+                                 f"{str(error).splitlines()[0][:120] if str(error) else ''})."
+                                 ) from None
         try:
             client.wait_for_workers(1, timeout=timeout)
         except TimeoutError:
@@ -132,9 +140,23 @@ def open_client(scheduler: str, *, timeout: float = 30.0,
                 from None
         if progress is not None:
             workers = len(client.scheduler_info(n_workers=-1)["workers"])
-            progress(f"cluster: {workers} worker(s) at {client.scheduler.address}; "
-                     f"dashboard: {_dashboard(client)}")
+            reruns = allowed_failures(client)
+            progress(f"cluster: {workers} worker(s) at {client.scheduler.address}; a task "
+                     f"whose worker dies is rerun {reruns} time(s)"
+                     + ("" if reruns == ALLOWED_FAILURES else
+                        f" (start the scheduler with DASK_DISTRIBUTED__SCHEDULER__ALLOWED_"
+                        f"FAILURES={ALLOWED_FAILURES} for {ALLOWED_FAILURES})")
+                     + f"; dashboard: {_dashboard(client)}")
         yield client
+
+
+def allowed_failures(client: Any) -> int:
+    """How many times the cluster's scheduler reruns a task whose worker died."""
+    return int(client.run_on_scheduler(_scheduler_allowed_failures))
+
+
+def _scheduler_allowed_failures(dask_scheduler: Any) -> int:
+    return int(dask_scheduler.allowed_failures)
 
 
 def _dashboard(client: Any) -> str:
@@ -194,12 +216,18 @@ def run_remote(notebooks: Sequence[tuple[str, bytes]], variant: dict[int, dict[s
     RuntimeError
         If the run must be sandboxed and this worker cannot sandbox a kernel.
     """
+    from adaptive_audit.exercises.extraction import library_root
+
     state = _worker_state()
     if require_sandbox and not state.sandboxed:
         raise RuntimeError(f"worker {socket.gethostname()} cannot sandbox a kernel "
                            f"({state.sandbox}); the others can: fix or remove it")
+    # the library watch tells the package's code by its files: here, the worker's own
+    # install (where the kernel finds it), not the grader's path the request came with
+    root = library_root()
+    local = {number: {**request, "library_root": root} for number, request in requests.items()}
     context = jobs.JobContext(settings, state.sandboxed, state.stage, state.scratch,
-                              lambda _variant: requests)
+                              lambda _variant: local)
     started = time.perf_counter()
     with jobs.kernel_slot() as slot:
         parts = jobs.run_notebooks(notebooks, variant, context, slot)

@@ -62,6 +62,9 @@ __all__ = ["GradeSettings", "Submission", "GradeRun", "discover", "grade_submiss
            "STATUSES", "GradeStatus", "GradeRecord", "RESULT_FORMAT", "checks_fingerprint",
            "spreadsheet_text"]
 
+#: The file that says what a run grades and whether it finished (``OUT/run.json``).
+RUN_FILE = "run.json"
+
 #: The gradebook's text (kept under its old name for the tests that read it).
 _gradebook = gradebook_text
 
@@ -177,7 +180,7 @@ def grade_submissions(directory: str | Path, out: str | Path,
             from adaptive_audit.grading.cluster import open_client
 
             client = stack.enter_context(open_client(scheduler, progress=progress))
-            sandboxed, sandbox_text = _cluster_sandbox(client)
+            sandboxed, sandbox_text, able = _cluster_sandbox(client)
         (target / "results").mkdir(parents=True, exist_ok=True)
         (target / "feedback").mkdir(parents=True, exist_ok=True)
         done_records: dict[str, GradeRecord] = {}
@@ -195,7 +198,13 @@ def grade_submissions(directory: str | Path, out: str | Path,
             todo.append((submission, variant, key))
         skipped = len(done_records)
         paths = {"gradebook": target / "gradebook.csv", "summary": target / "summary.html",
-                 "results": target / "results", "feedback": target / "feedback"}
+                 "results": target / "results", "feedback": target / "feedback",
+                 "run": target / RUN_FILE}
+        # what this run grades, and (at the end) that it finished: an export of a run
+        # still going, or stopped, would give its ungraded students nothing
+        run_state = {"format": RESULT_FORMAT, "complete": False,
+                     "submissions": [s.name for s in submissions]}
+        write_text_atomically(paths["run"], json.dumps(run_state, indent=1))
 
         def ordered() -> list[GradeRecord]:
             rows = [done_records[s.name] for s in submissions if s.name in done_records]
@@ -220,7 +229,7 @@ def grade_submissions(directory: str | Path, out: str | Path,
                      f"unchanged since the last run; sandbox: "
                      f"{sandbox_text if sandboxed else 'NONE - ' + sandbox_text}")
         results = _run_locally(todo, chosen, sandboxed, students) if client is None else \
-            _run_on_cluster(client, todo, chosen, sandboxed, students)
+            _run_on_cluster(client, todo, chosen, sandboxed, students, able)
         for done, (submission, key, record) in enumerate(results, start=1):
             try:
                 record = finish(record.replace(key=key))
@@ -236,6 +245,7 @@ def grade_submissions(directory: str | Path, out: str | Path,
     rows = ordered()
     write_text_atomically(paths["gradebook"], gradebook_text(rows))
     feedback.write_summary(rows, paths["summary"], sandboxed=sandboxed, sandbox=sandbox_text)
+    write_text_atomically(paths["run"], json.dumps({**run_state, "complete": True}, indent=1))
     return GradeRun(tuple(rows), skipped, paths, sandboxed, sandbox_text)
 
 
@@ -286,26 +296,34 @@ def _run_locally(todo: _Todo, settings: GradeSettings, sandboxed: bool,
             yield submission, key, record
 
 
-def _cluster_sandbox(client: Any) -> tuple[bool, str]:
-    """Whether the cluster's workers sandbox kernels: if any can, every one must."""
+def _cluster_sandbox(client: Any) -> tuple[bool, str, tuple[str, ...]]:
+    """Whether the cluster's workers sandbox kernels, how, and which can.
+
+    If any worker can, the run is sandboxed and its tasks go only to those workers
+    (a worker that cannot would refuse them); if none can, it runs unsandboxed and
+    says so, as a local run without bubblewrap does.
+    """
     from adaptive_audit.grading.cluster import worker_sandbox
 
     states = client.run(worker_sandbox)
-    able = [text for ok, text in states.values() if ok]
+    able = tuple(address for address, (ok, _) in states.items() if ok)
     if not able:
-        return False, "no worker can: " + next(iter(states.values()))[1]
+        return False, "no worker can: " + next(iter(states.values()))[1], ()
     unable = len(states) - len(able)
-    return True, able[0] + (f" ({unable} of {len(states)} workers cannot: their "
-                            "submissions fail)" if unable else "")
+    text = states[able[0]][1] + (f" (on {len(able)} of {len(states)} workers; the others "
+                                 "get no submission)" if unable else "")
+    return True, text, able
 
 
 def _run_on_cluster(client: Any, todo: _Todo, settings: GradeSettings, sandboxed: bool,
-                    students: dict[str, Student]) -> _Done:
+                    students: dict[str, Student], able: tuple[str, ...]) -> _Done:
     """Each submission's record as its cluster task ends; a bounded window in flight."""
     from distributed import as_completed as completed
     from distributed.scheduler import KilledWorker
 
-    from adaptive_audit.grading.cluster import ALLOWED_FAILURES, run_remote
+    from adaptive_audit.grading.cluster import allowed_failures, run_remote
+
+    attempts = allowed_failures(client) + 1
 
     requests = _cached_requests()
     threads = sum(w["nthreads"] for w in client.scheduler_info(n_workers=-1)["workers"]
@@ -334,7 +352,8 @@ def _run_on_cluster(client: Any, todo: _Todo, settings: GradeSettings, sandboxed
                 continue
             future = client.submit(run_remote, notebooks, variant, settings,
                                    requests(variant), sandboxed, pure=False,
-                                   key=f"grade-{submission.file}-{uuid.uuid4().hex[:8]}")
+                                   key=f"grade-{submission.file}-{uuid.uuid4().hex[:8]}",
+                                   workers=list(able) or None, allow_other_workers=False)
             tasks[future] = entry
             running.add(future)
 
@@ -348,7 +367,7 @@ def _run_on_cluster(client: Any, todo: _Todo, settings: GradeSettings, sandboxed
                 submission, variant, list(run.parts), students=students,
                 sandboxed=run.sandboxed, reveal=settings.reveal, run_seconds=run.seconds)
         except KilledWorker:
-            record = records.worker_died(submission, sandboxed, ALLOWED_FAILURES + 1)
+            record = records.worker_died(submission, sandboxed, attempts)
         except Exception as error:  # the worker's own failure: the row says so
             record = records.grader_error(submission, error, sandboxed)
         future.release()

@@ -14,6 +14,7 @@ import contextlib
 import ctypes
 import dataclasses
 import fcntl
+import functools
 import json
 import os
 import resource
@@ -59,14 +60,17 @@ def _tail(path: Path) -> str:
     return "no output"
 
 
-def _limit_worker() -> None:
+def _limit_worker(parent: int) -> None:
     # the soft limit only: the kernel's own limit (set by confine) may be higher
     limit = WORKER_MEMORY_MB * 1024 * 1024
     resource.setrlimit(resource.RLIMIT_AS, (limit, resource.getrlimit(resource.RLIMIT_AS)[1]))
     # end with the process that started it (a cluster worker killed mid-job leaves no
-    # orphan; bubblewrap's --die-with-parent takes the kernel with it)
+    # orphan; bubblewrap's --die-with-parent takes the kernel with it); a parent gone
+    # before the signal was asked for is caught by the parent id
     if _PRCTL is not None:
         _PRCTL(_PR_SET_PDEATHSIG, int(signal.SIGKILL))
+    if os.getppid() != parent:
+        os._exit(1)
 
 
 _PR_SET_PDEATHSIG = 1
@@ -136,7 +140,8 @@ def run_notebook(raw: bytes, variant: dict[int, dict[str, float]], context: JobC
         with open(job / "worker.log", "wb") as log:
             process = subprocess.Popen(argv, cwd=job, env=environment,
                                        stdin=subprocess.DEVNULL, stdout=log, stderr=log,
-                                       start_new_session=True, preexec_fn=_limit_worker)
+                                       start_new_session=True,
+                                       preexec_fn=functools.partial(_limit_worker, os.getpid()))
             try:
                 process.wait(timeout=max(seconds, 1.0))
             except subprocess.TimeoutExpired:
@@ -208,9 +213,22 @@ def run_notebooks(notebooks: Sequence[tuple[str, bytes]],
     return parts
 
 
+#: Where root keeps the slot locks: one folder for the whole machine, whatever TMPDIR
+#: each grader has, in a place no other user can create it first.
+ROOT_SLOT_FOLDER = Path("/run/adaptive-audit-slots")
+
+
 def _slot_folder() -> Path:
-    """The folder of the slot locks: this user's own, mode 0700 (refused otherwise)."""
-    folder = Path(tempfile.gettempdir()) / f"adaptive-audit-slots-{os.geteuid()}"
+    """The folder of the slot locks: this user's own, mode 0700 (refused otherwise).
+
+    Under root a slot is a kernel uid, so the folder is the machine's
+    :data:`ROOT_SLOT_FOLDER`; another user's graders share no uid (their kernels run
+    as themselves) and keep theirs in the temporary folder.
+    """
+    if os.geteuid() == 0 and ROOT_SLOT_FOLDER.parent.is_dir():
+        folder = ROOT_SLOT_FOLDER
+    else:
+        folder = Path(tempfile.gettempdir()) / f"adaptive-audit-slots-{os.geteuid()}"
     with contextlib.suppress(FileExistsError):
         folder.mkdir(mode=0o700)
     info = folder.lstat()

@@ -11,8 +11,10 @@ The layouts, and where they are documented
 ------------------------------------------
 Canvas, gradebook import (Instructure, "How do I import grades in the Gradebook?",
 https://community.canvaslms.com/t5/Instructor-Guide/How-do-I-import-grades-in-the-Gradebook/ta-p/807;
-Canvas's own importer fixture ``spec/fixtures/gradebooks/basic_course_with_sis_login_id.csv``
-in instructure/canvas-lms): the header ``Student, ID, SIS User ID, SIS Login ID, Section``
+and Canvas's importer ``gradebook_importer.rb`` in instructure/canvas-lms, whose header
+checks this layout passes; its test fixtures, e.g. ``basic_course_with_sis_login_id.csv``
+(``Student, ID, SIS Login ID, Section``), show the columns it tolerates leaving out):
+the header ``Student, ID, SIS User ID, SIS Login ID, Section``
 and then one column per assignment, named ``Assignment Name (ID)`` where the assignment
 exists (without the ``(ID)``, Canvas matches the name or creates an assignment), then a
 second row ``Points Possible`` with the points under each assignment. Canvas finds the
@@ -215,6 +217,7 @@ def read_graded(graded_dir: str | Path) -> tuple[GradedResult, ...]:
     if not gradebook.is_file() or not results.is_dir():
         raise ValueError(f"GRADED_DIR {graded_dir}: has no gradebook.csv and results/; give "
                          "the --out folder of `adaptive-audit grade`.")
+    _require_finished(folder)
     try:
         lines = gradebook.read_text(encoding="utf-8").splitlines()
         table = list(csv.DictReader(lines))
@@ -249,6 +252,28 @@ def read_graded(graded_dir: str | Path) -> tuple[GradedResult, ...]:
         path, record = found[0]
         rows.append(_graded(folder, path, record))
     return tuple(rows)
+
+
+def _require_finished(folder: Path) -> None:
+    """Refuse a folder whose grading run is still going or was stopped."""
+    from adaptive_audit.grading.grader import RUN_FILE
+
+    try:
+        state = json.loads((folder / RUN_FILE).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ValueError(f"GRADED_DIR {folder}: no {RUN_FILE}: not the --out folder of "
+                         "`adaptive-audit grade` (or graded by an older version); grade "
+                         "again.") from None
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError) as error:
+        raise ValueError(f"GRADED_DIR {folder}: {RUN_FILE} cannot be read ({error}); grade "
+                         "again.") from None
+    if not isinstance(state, dict) or state.get("complete") is not True:
+        listed = state.get("submissions", []) if isinstance(state, dict) else []
+        done = len(list((folder / "results").glob("*.json")))
+        raise ValueError(f"GRADED_DIR {folder}: its grading run has not finished (still "
+                         f"running, or stopped: {done} result(s) for {len(listed)} "
+                         "submission(s)); run `adaptive-audit grade` again to finish it, "
+                         "then export.")
 
 
 def _uncell(text: str) -> str:
@@ -331,9 +356,27 @@ def collect_rows(graded: Sequence[GradedResult], roster: Sequence[Student] = ()
 
 def _require(rows: Sequence[ExportRow], column: str, purpose: str,
              roster_columns: set[str] | None = None) -> None:
-    """Stop at the first student without ``column``, naming them and the column."""
+    """Stop at the first student without ``column``, naming them and the column; and at
+    an identifier two students share (one would get the other's grade or feedback) or
+    one a spreadsheet would run as a formula (written as it is, since the LMS matches
+    it exactly: a defusing ``'`` would make it no one's)."""
     missing = [r.student for r in rows if not getattr(r.student, column)]
     if not missing:
+        seen: dict[str, Student] = {}
+        for r in rows:
+            value = getattr(r.student, column)
+            who = f"student {r.student.id!r}" + (f" ({r.student.name})" if r.student.name
+                                                 else "")
+            if value[:1] in ("=", "+", "-", "@"):
+                raise ValueError(f"{who}: `{column}` {value!r} starts with {value[0]!r}, "
+                                 "which a spreadsheet runs as a formula; an LMS identifier "
+                                 "may not: fix it on the roster.")
+            key = value.casefold() if column == "email" else value
+            if key in seen:
+                raise ValueError(f"students {seen[key].id!r} and {r.student.id!r} have the "
+                                 f"same `{column}` {value!r} on the roster: each needs its "
+                                 "own, or one gets the other's grade or feedback.")
+            seen[key] = r.student
         return
     first = missing[0]
     who = f"student {first.id!r}" + (f" ({first.name})" if first.name else "")
@@ -475,6 +518,9 @@ def export_grades(graded_dir: str | Path, out: str | Path, format: str, *,
 
 def _moodle_folder(row: ExportRow) -> str:
     name = " ".join(_UNSAFE.sub(" ", row.student.name.replace("_", " ")).split())
+    # Moodle matches the participant number only: a long name is cut (file names are
+    # at most 255 bytes), at a character boundary
+    name = name.encode("utf-8")[:120].decode("utf-8", "ignore").strip()
     return f"{name or row.student.id}_{row.student.participant_id}_assignsubmission_file_"
 
 
