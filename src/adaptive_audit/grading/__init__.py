@@ -8,5 +8,7 @@
 * :mod:`~adaptive_audit.grading.grader`: the batch: parallel, resumable, gradebook;
 * :mod:`~adaptive_audit.grading.feedback`: feedback per student and the summary;
 * :mod:`~adaptive_audit.grading.cluster`: the same jobs on a Dask cluster;
-* :mod:`~adaptive_audit.grading.lms`: grades and feedback for Canvas and Moodle.
+* :mod:`~adaptive_audit.grading.lms`: grades and feedback for Canvas and Moodle
+  (reading the graded folder: :mod:`~adaptive_audit.grading.graded`; the feedback
+  zips: :mod:`~adaptive_audit.grading.bundles`).
 """

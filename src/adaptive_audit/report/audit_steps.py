@@ -1,8 +1,8 @@
 """The report's experiments on the case study's plants: the audit, its calibration, the remedies.
 
 Steps of the suite (:data:`adaptive_audit.report.evidence.STEPS`), each
-``step(settings, state, progress)``: it writes JSON-ready data into
-``state["data"]`` and PNG figures into ``state["figures"]``.  Here: the case study
+``step(settings, earlier, progress) -> Section`` (:mod:`~adaptive_audit.report.sections`):
+JSON-ready data, PNG figures, and what later steps read.  Here: the case study
 with Section 10's audit of both plants and the assumption register
 (:func:`audit_case_study`), the monitors' calibration and the screens of unseen
 plants (:func:`calibrate_and_screen`), and the recommended changes for the hidden
@@ -14,7 +14,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import TYPE_CHECKING, Any
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
@@ -28,11 +29,9 @@ from adaptive_audit.metrics import (
     rms_tracking_error,
     steady_state_error,
 )
+from adaptive_audit.report.sections import Progress, Section
 from adaptive_audit.report.settings import ReportSettings
 from adaptive_audit.simulate import Trajectory, simulate_batch
-
-if TYPE_CHECKING:
-    from adaptive_audit.report.evidence import Progress
 
 __all__ = ["finite_or_none", "audited_batch", "member_data", "audit_case_study",
            "calibrate_and_screen", "measure_remedies"]
@@ -120,24 +119,26 @@ def _monitor(audit: StructuralAudit, name: str) -> dict[str, Any]:
 
 
 
-def audit_case_study(settings: ReportSettings, state: dict[str, Any],
-                progress: Progress | None = None) -> None:
+def audit_case_study(settings: ReportSettings, earlier: Mapping[str, Any],
+                     progress: Progress | None = None) -> Section:
+    """The case study, both plants audited, the assumption register and three figures."""
     from adaptive_audit import plotting
 
     case = run_case_study(settings.configuration)
     audits = {s.value: audit_plant(settings.configuration, s, thresholds=settings.thresholds,
                                    trajectory=run)
               for s, run in ((Scenario.MATCHED, case.matched), (Scenario.HIDDEN, case.hidden))}
-    state["audits"] = audits  # in memory only, for the later steps
-    state["data"]["plants"] = {name: _audit_data(a) for name, a in audits.items()}
-    state["data"]["assumptions"] = _register(audits)
     pair = [case.matched, case.hidden]
+    figures = {}
     for name, draw in (("tracking", plotting.plot_tracking),
                        ("estimates", plotting.plot_estimates),
                        ("residual", plotting.plot_residual)):
         fig, ax = plotting.figure(size=(8.0, 3.6))
         draw(pair, ax)
-        state["figures"][name] = plotting.png_base64(fig)
+        figures[name] = plotting.png_base64(fig)
+    return Section({"plants": {name: _audit_data(a) for name, a in audits.items()},
+                    "assumptions": _register(audits)}, figures,
+                   {"audits": audits})  # the audits in memory, for the later steps
 
 
 def audited_batch(configs: list[Configuration], scenario: Scenario,
@@ -157,8 +158,8 @@ def member_data(run: Trajectory, audit: StructuralAudit) -> dict[str, Any]:
             "justified": audit.justified, "diverged": run.diverged}
 
 
-def measure_remedies(settings: ReportSettings, state: dict[str, Any],
-              progress: Progress | None = None) -> None:
+def measure_remedies(settings: ReportSettings, earlier: Mapping[str, Any],
+                     progress: Progress | None = None) -> Section:
     """The recommended changes for the hidden plant, each run and audited (summary).
 
     A faster actuator (``tau = 0.1 / k``, the fast-actuator rule's edge) under the
@@ -171,7 +172,7 @@ def measure_remedies(settings: ReportSettings, state: dict[str, Any],
     cfg = settings.configuration
     hidden = cfg.resolved(Scenario.HIDDEN)
     rows = []
-    baseline = state["audits"][Scenario.HIDDEN.value]  # the case study's, not run again
+    baseline = earlier["audits"][Scenario.HIDDEN.value]  # the case study's, not run again
     window_start = baseline.identification.start
 
     def tail_peak(time: np.ndarray, error: np.ndarray) -> float:
@@ -206,19 +207,19 @@ def measure_remedies(settings: ReportSettings, state: dict[str, Any],
                      "window_peak_error": tail_peak(aware.time, error),
                      "conclusion": "not audited (another controller)",
                      "failed_assumptions": []})
-    state["data"]["remedies"] = {"rows": rows, "backstepping_run": lesson_signals,
-                                 "window_start": window_start}
+    return Section({"remedies": {"rows": rows, "backstepping_run": lesson_signals,
+                                 "window_start": window_start}})
 
 
-def calibrate_and_screen(settings: ReportSettings, state: dict[str, Any],
-                 progress: Progress | None = None) -> None:
+def calibrate_and_screen(settings: ReportSettings, earlier: Mapping[str, Any],
+                         progress: Progress | None = None) -> Section:
     """The thresholds' calibration on matched plants, and screens on unseen plants."""
     from adaptive_audit import plotting
     from adaptive_audit.monitors import calibrate_monitors
 
     calibration = calibrate_monitors(settings.configuration)
     th = settings.thresholds
-    state["data"]["calibration"] = {
+    calibration_data = {
         "count": calibration.count, "seed": calibration.seed, "margin": calibration.margin,
         "ranges": {k: list(v) for k, v in dataclasses.asdict(calibration.ranges).items()},
         "unexplained_max": max(calibration.unexplained),
@@ -255,7 +256,6 @@ def calibrate_and_screen(settings: ReportSettings, state: dict[str, Any],
             "points": [[r.k_tau, r.monitors["input-channel lag"],
                         r.monitors["exogenous residual"]] for r in rows],
         }
-    state["data"]["screens"] = screens
     fig, axes = plotting.figure(1, 2, size=(8.0, 3.4))
     for kind, screen in screens.items():
         points = np.array(screen["points"])
@@ -273,4 +273,5 @@ def calibrate_and_screen(settings: ReportSettings, state: dict[str, Any],
     for ax in axes:
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize="x-small")
-    state["figures"]["screens"] = plotting.png_base64(fig)
+    return Section({"calibration": calibration_data, "screens": screens},
+                   {"screens": plotting.png_base64(fig)})

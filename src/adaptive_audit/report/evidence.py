@@ -23,7 +23,7 @@ import hashlib
 import json
 import platform
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
@@ -35,6 +35,7 @@ from adaptive_audit.report.audit_steps import (
     finite_or_none,
     measure_remedies,
 )
+from adaptive_audit.report.sections import Progress, Section, merge_sections
 from adaptive_audit.report.settings import ReportSettings
 from adaptive_audit.report.sweep_steps import (
     ROBUST_MODIFICATIONS,
@@ -53,7 +54,6 @@ CACHE_FORMAT = 2
 #: Versions that can change a number, recorded and part of the cache key.
 _PACKAGES = ("numpy", "scipy", "matplotlib")
 
-Progress = Callable[[str], None]
 
 
 class ExperimentError(RuntimeError):
@@ -118,29 +118,27 @@ def code_fingerprint() -> str:
 # -- the steps of their own, and the suite -------------------------------------------------
 
 
-def _failure_modes(settings: ReportSettings, state: dict[str, Any],
-                   progress: Progress | None = None) -> None:
+def _failure_modes(settings: ReportSettings, earlier: Mapping[str, Any],
+                   progress: Progress | None = None) -> Section:
     from adaptive_audit.report.failure_table import measure_failure_modes
 
-    state["data"]["failure_modes"] = [
+    return Section({"failure_modes": [
         {**dataclasses.asdict(row),
          "figures": {k: finite_or_none(v) for k, v in row.figures.items()}}
-        for row in measure_failure_modes()]
+        for row in measure_failure_modes()]})
 
 
-def _ports(settings: ReportSettings, state: dict[str, Any],
-           progress: Progress | None = None) -> None:
+def _ports(settings: ReportSettings, earlier: Mapping[str, Any],
+           progress: Progress | None = None) -> Section:
     from adaptive_audit.ports import PORTS, compare_ports, port_configuration, select_ports
 
     if settings.ports == "none":
-        state["data"]["ports"] = {"ran": False, "reason": "not asked for ([report] ports = "
-                                                          "\"none\")"}
-        return
+        return Section({"ports": {"ran": False, "reason": "not asked for ([report] ports = "
+                                                          "\"none\")"}})
     try:
         port_configuration(settings.configuration)
     except ValueError as error:
-        state["data"]["ports"] = {"ran": False, "reason": str(error)}
-        return
+        return Section({"ports": {"ran": False, "reason": str(error)}})
     ports = PORTS if settings.ports == "auto" else select_ports(list(settings.ports))
 
     def report(result: Any, done: int, total: int) -> None:
@@ -150,12 +148,15 @@ def _ports(settings: ReportSettings, state: dict[str, Any],
 
     comparison = compare_ports(settings.configuration, ports, progress=report)
     payload = comparison.as_dict()
-    state["data"]["ports"] = {"ran": True, "library": payload["library"],
-                              "ports": payload["ports"]}
+    return Section({"ports": {"ran": True, "library": payload["library"],
+                              "ports": payload["ports"]}})
 
+
+#: A step of the suite (see :mod:`~adaptive_audit.report.sections`).
+Step = Callable[[ReportSettings, Mapping[str, Any], Progress | None], Section]
 
 #: The suite, in the report's order: ``(name, function)``.
-STEPS: tuple[tuple[str, Callable[..., None]], ...] = (
+STEPS: tuple[tuple[str, Step], ...] = (
     ("case study and audit", audit_case_study),
     ("monitor calibration and screens", calibrate_and_screen),
     ("recommended changes, measured", measure_remedies),
@@ -181,7 +182,8 @@ def _versions() -> dict[str, str]:
 
 def _run_suite(settings: ReportSettings, progress: Progress | None, fingerprint: str
                ) -> Evidence:
-    state: dict[str, Any] = {"data": {}, "figures": {}}
+    sections: list[Section] = []
+    memory: dict[str, Any] = {}
     started = time.perf_counter()
     timings = {}
     for index, (name, step) in enumerate(STEPS, start=1):
@@ -189,9 +191,11 @@ def _run_suite(settings: ReportSettings, progress: Progress | None, fingerprint:
             progress(f"[{index}/{len(STEPS)}] {name} ...")
         begun = time.perf_counter()
         try:
-            step(settings, state, progress)
+            section = step(settings, memory, progress)
         except Exception as error:  # any failure of an experiment stops the build
             raise ExperimentError(name, error) from error
+        sections.append(section)
+        memory.update(section.memory)
         timings[name] = time.perf_counter() - begun
         if progress is not None:
             progress(f"[{index}/{len(STEPS)}] {name}: done in {timings[name]:.1f} s")
@@ -201,7 +205,8 @@ def _run_suite(settings: ReportSettings, progress: Progress | None, fingerprint:
                        "dt": cfg.dt, "final_time": cfg.final_time},
             "ran_at": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
             "seconds": time.perf_counter() - started, "timings": timings}
-    return Evidence(settings.as_dict(), state["data"], state["figures"], meta)
+    data, figures = merge_sections(sections)
+    return Evidence(settings.as_dict(), data, figures, meta)
 
 
 def cache_key(settings: ReportSettings, fingerprint: str | None = None) -> str:

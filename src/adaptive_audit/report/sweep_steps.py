@@ -10,7 +10,8 @@ with Section 5's ultimate bound checked along each run (:func:`sweep_gain`), and
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
@@ -23,11 +24,9 @@ from adaptive_audit.metrics import (
     ultimate_bound_radius,
 )
 from adaptive_audit.report.audit_steps import audited_batch, finite_or_none, member_data
+from adaptive_audit.report.sections import Progress, Section
 from adaptive_audit.report.settings import ReportSettings
 from adaptive_audit.simulate import Trajectory
-
-if TYPE_CHECKING:
-    from adaptive_audit.report.evidence import Progress
 
 __all__ = ["ROBUST_MODIFICATIONS", "sweep_tau", "sweep_gamma", "sweep_gain",
            "compare_modifications"]
@@ -44,8 +43,8 @@ ROBUST_MODIFICATIONS: tuple[tuple[str, dict[str, float]], ...] = (
 
 
 
-def sweep_tau(settings: ReportSettings, state: dict[str, Any],
-               progress: Progress | None = None) -> None:
+def sweep_tau(settings: ReportSettings, earlier: Mapping[str, Any],
+              progress: Progress | None = None) -> Section:
     from adaptive_audit import plotting
 
     cfg = settings.configuration
@@ -54,7 +53,6 @@ def sweep_tau(settings: ReportSettings, state: dict[str, Any],
                              Scenario.HIDDEN, settings)
     rows = [{"tau": t, "k_tau": cfg.feedback_gain * t, **member_data(run, audit)}
             for t, (run, audit) in zip(taus, members)]
-    state["data"].setdefault("sweeps", {})["tau"] = rows
     fig, ax = plotting.figure(size=(8.0, 3.4))
     ax.loglog(taus, [r["k_tau"] for r in rows], "k:", label="true k tau (simulation only)")
     ax.loglog(taus, [r["lag"]["value"] if (r["lag"]["value"] or 0) > 0 else np.nan
@@ -67,11 +65,11 @@ def sweep_tau(settings: ReportSettings, state: dict[str, Any],
            title="Hidden actuator: the lag monitor follows k tau")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize="small")
-    state["figures"]["tau_sweep"] = plotting.png_base64(fig)
+    return Section({"sweeps": {"tau": rows}}, {"tau_sweep": plotting.png_base64(fig)})
 
 
-def sweep_gamma(settings: ReportSettings, state: dict[str, Any],
-                 progress: Progress | None = None) -> None:
+def sweep_gamma(settings: ReportSettings, earlier: Mapping[str, Any],
+                progress: Progress | None = None) -> Section:
     from adaptive_audit import plotting
 
     cfg = settings.configuration
@@ -88,7 +86,6 @@ def sweep_gamma(settings: ReportSettings, state: dict[str, Any],
                          "final_parameter_error": finite_or_none(
                              float(np.linalg.norm(run.parameter_error[run.finite][-1])))}
         rows.append(row)
-    state["data"].setdefault("sweeps", {})["gamma"] = rows
     fig, axes = plotting.figure(1, 2, size=(8.0, 3.4))
     for name in table:
         axes[0].loglog(scales, [r[name]["rms_error"] or np.nan for r in rows], "o-",
@@ -101,7 +98,7 @@ def sweep_gamma(settings: ReportSettings, state: dict[str, Any],
     for ax in axes:
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize="small")
-    state["figures"]["gamma_sweep"] = plotting.png_base64(fig)
+    return Section({"sweeps": {"gamma": rows}}, {"gamma_sweep": plotting.png_base64(fig)})
 
 
 def _bound_check(run: Trajectory, window: float, a_priori: float) -> dict[str, Any]:
@@ -134,8 +131,8 @@ def _bound_check(run: Trajectory, window: float, a_priori: float) -> dict[str, A
             else None}
 
 
-def sweep_gain(settings: ReportSettings, state: dict[str, Any],
-                progress: Progress | None = None) -> None:
+def sweep_gain(settings: ReportSettings, earlier: Mapping[str, Any],
+               progress: Progress | None = None) -> Section:
     from adaptive_audit import plotting
 
     cfg = settings.configuration
@@ -154,8 +151,6 @@ def sweep_gain(settings: ReportSettings, state: dict[str, Any],
                                **_bound_check(run, window,
                                               audit.answers[4].evidence["a_priori_bound"])})
         rows.append(row)
-    state["data"].setdefault("sweeps", {})["gain"] = rows
-    state["data"]["ultimate_bound"] = {"window": window, "rows": bound_rows}
     fig, axes = plotting.figure(1, 2, size=(8.0, 3.4))
     for name in table:
         axes[0].loglog(gains, [r[name]["rms_error"] or np.nan for r in rows], "o-",
@@ -171,11 +166,13 @@ def sweep_gain(settings: ReportSettings, state: dict[str, Any],
     for ax in axes:
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize="small")
-    state["figures"]["gain_sweep"] = plotting.png_base64(fig)
+    return Section({"sweeps": {"gain": rows},
+                    "ultimate_bound": {"window": window, "rows": bound_rows}},
+                   {"gain_sweep": plotting.png_base64(fig)})
 
 
-def compare_modifications(settings: ReportSettings, state: dict[str, Any],
-                   progress: Progress | None = None) -> None:
+def compare_modifications(settings: ReportSettings, earlier: Mapping[str, Any],
+                          progress: Progress | None = None) -> Section:
     cfg = settings.configuration
     rows = []
     for name, changes in ROBUST_MODIFICATIONS:
@@ -190,4 +187,4 @@ def compare_modifications(settings: ReportSettings, state: dict[str, Any],
                 "final_parameter_error": finite_or_none(
                     float(np.linalg.norm(run.parameter_error[run.finite][-1])))}
         rows.append(row)
-    state["data"]["modifications"] = rows
+    return Section({"modifications": rows})
