@@ -28,13 +28,12 @@
 # %%
 import matplotlib.pyplot as plt
 import numpy as np
-from scipy.integrate import simpson
 
-from adaptive_audit import Configuration, rms_tracking_error, simulate
 from adaptive_audit.plants.approximation import GaussianNetwork, simulate_rbf_control
-from adaptive_audit.plants.backstepping import simulate_actuator_aware, simulate_strict_feedback
+from adaptive_audit.plants.backstepping import compare_relative_degree, simulate_strict_feedback
 from adaptive_audit.plants.failure_models import simulate_input_direction, simulate_zero_dynamics
 from adaptive_audit.plants.indistinguishability import simulate_plant_pair
+from adaptive_audit.plants.nonlinearities import approximation_target
 from adaptive_audit.plants.nonlinear_parameterization import simulate_local_gradient
 from adaptive_audit.claims import claim
 from adaptive_audit.claims import summary as claims_summary
@@ -51,17 +50,16 @@ from adaptive_audit.explorers import rohrs_explorer
 # through the actuator restores an exact Lyapunov identity.
 
 # %%
-plant = Configuration(disturbance_amplitude=0.0)  # the actuator alone
-nominal = simulate(plant, "hidden")
-v = nominal.lyapunov
-defect = (v[0] - v[-1]) - simpson(3.0 * nominal.error**2, x=nominal.time)
-aware = simulate_actuator_aware()
-aware_defect = (aware.lyapunov[0] - aware.lyapunov[-1]) - simpson(
-    3.0 * aware.z1**2 + 3.0 * aware.z2**2, x=aware.time)
-aware_rms = float(np.sqrt(np.mean((aware.x - aware.reference) ** 2)))
-print(f"degree-one design: RMS {rms_tracking_error(nominal):.4f}, Lyapunov identity off by "
+# the case study's hidden plant without its disturbance (the actuator alone), under the
+# degree-one design and under backstepping through the actuator; each identity's
+# defect is V(0) - V(T) - int_0^T (dissipation) dt
+row = compare_relative_degree()
+nominal, aware = row.nominal, row.aware
+defect, aware_defect = row.identity_defect, row.aware_identity_defect
+print(f"degree-one design: RMS {row.nominal_rms:.4f}, Lyapunov identity off by "
       f"{defect:+.4f}")
-print(f"actuator-aware backstepping: RMS {aware_rms:.4f}, identity off by {aware_defect:+.1e}")
+print(f"actuator-aware backstepping: RMS {row.aware_rms:.4f}, identity off by "
+      f"{aware_defect:+.1e}")
 assert abs(aware_defect) < 1e-8 < abs(defect)
 
 
@@ -289,11 +287,7 @@ assert pair.diverged[1] and after > 1e4 * before
 
 # %%
 network = GaussianNetwork.on_domain((-2.0, 2.0), 15)
-
-
-def unknown(x):
-    return np.sin(2 * x) + 0.25 * x**3
-
+unknown = approximation_target  # f(x) = sin 2x + x^3/4, as in notebook 07
 
 leaving = simulate_rbf_control(unknown, network, reference_amplitude=3.0)
 governed = simulate_rbf_control(unknown, network, reference_amplitude=3.0, governor_radius=1.8)

@@ -25,13 +25,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from adaptive_audit.configuration import require_positive
 from adaptive_audit.plants.integration import integrate_on_grid
 
+if TYPE_CHECKING:
+    from adaptive_audit.simulate import Trajectory
+
 __all__ = ["BacksteppingRun", "simulate_strict_feedback", "ActuatorAwareRun",
+           "RelativeDegreeComparison", "compare_relative_degree",
            "simulate_actuator_aware"]
 
 DESIGNS = ("backstepping", "naive")
@@ -179,3 +184,49 @@ def simulate_actuator_aware(*, theta: tuple[float, float] = (0.8, -0.4),
     lyapunov = 0.5 * z1**2 + 0.5 * z2**2 + 0.5 * np.sum(tilde**2 / g[:, None], axis=0)
     return ActuatorAwareRun(grid, x, z, np.vstack([a, b]).T, r, z1, z2, lyapunov,
                             run.diverged)
+
+
+@dataclass(frozen=True)
+class RelativeDegreeComparison:
+    """The failure table's first row: a degree-one design on a degree-two plant.
+
+    Attributes
+    ----------
+    nominal : Trajectory
+        The case study's controller on its hidden-actuator plant without the
+        disturbance (``tau = 0.12`` s): the actuator alone breaks the design.
+    aware : ActuatorAwareRun
+        Adaptive backstepping through the actuator (``tau`` known, ``z`` measured).
+    identity_defect, aware_identity_defect : float
+        ``V(0) - V(T) - int_0^T (dissipation) dt`` of each (Simpson's rule): the
+        work of the residual the degree-one design leaves, and ~0 for backstepping.
+    nominal_rms, aware_rms : float
+        Their RMS tracking errors.
+    """
+
+    nominal: Trajectory
+    aware: ActuatorAwareRun
+    identity_defect: float
+    aware_identity_defect: float
+    nominal_rms: float
+    aware_rms: float
+
+
+def compare_relative_degree() -> RelativeDegreeComparison:
+    """Run both designs of :class:`RelativeDegreeComparison` (Sections 6 and 17)."""
+    from scipy.integrate import simpson
+
+    from adaptive_audit.configuration import Configuration, Scenario
+    from adaptive_audit.metrics import rms_error, rms_tracking_error
+    from adaptive_audit.simulate import simulate
+
+    nominal = simulate(Configuration(disturbance_amplitude=0.0), Scenario.HIDDEN)
+    gain = nominal.config.feedback_gain
+    defect = float((nominal.lyapunov[0] - nominal.lyapunov[-1])
+                   - simpson(gain * nominal.error**2, x=nominal.time))
+    aware = simulate_actuator_aware()
+    aware_defect = float((aware.lyapunov[0] - aware.lyapunov[-1])
+                         - simpson(3.0 * aware.z1**2 + 3.0 * aware.z2**2, x=aware.time))
+    return RelativeDegreeComparison(nominal, aware, defect, aware_defect,
+                                    rms_tracking_error(nominal),
+                                    rms_error(aware.x, aware.reference))

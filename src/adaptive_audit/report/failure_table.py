@@ -15,18 +15,17 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.integrate import simpson
 
-from adaptive_audit.configuration import Configuration, Scenario
-from adaptive_audit.metrics import rms_tracking_error
 from adaptive_audit.plants.approximation import GaussianNetwork, simulate_rbf_control
-from adaptive_audit.plants.backstepping import simulate_actuator_aware, simulate_strict_feedback
+from adaptive_audit.plants.backstepping import (
+    compare_relative_degree,
+    simulate_strict_feedback,
+)
 from adaptive_audit.plants.failure_models import simulate_input_direction, simulate_zero_dynamics
 from adaptive_audit.plants.indistinguishability import simulate_plant_pair
 from adaptive_audit.plants.nonlinear_parameterization import simulate_local_gradient
 from adaptive_audit.plants.nonlinearities import approximation_target
 from adaptive_audit.plants.rohrs import simulate_rohrs
-from adaptive_audit.simulate import simulate
 
 __all__ = ["FailureModeRow", "FAILURE_MODES", "measure_failure_modes"]
 
@@ -92,22 +91,16 @@ class FailureModeRow:
 
 
 def _relative_degree() -> tuple[str, str, bool, bool, dict[str, float]]:
-    nominal = simulate(Configuration(disturbance_amplitude=0.0), Scenario.HIDDEN)
-    gain = nominal.config.feedback_gain
-    defect = float((nominal.lyapunov[0] - nominal.lyapunov[-1])
-                   - simpson(gain * nominal.error**2, x=nominal.time))
-    aware = simulate_actuator_aware()
-    aware_defect = float((aware.lyapunov[0] - aware.lyapunov[-1])
-                         - simpson(3.0 * aware.z1**2 + 3.0 * aware.z2**2, x=aware.time))
-    aware_rms = float(np.sqrt(np.mean((aware.x - aware.reference) ** 2)))
+    found = compare_relative_degree()
+    defect, aware_defect = found.identity_defect, found.aware_identity_defect
     return (f"degree-one design on the actuator plant (tau = 0.12 s, d = 0; the case study's "
             f"hidden plant without its disturbance): V(0) - V(T) - int k e^2 = {defect:+.3f}, "
             "the residual's work",
             f"backstepping through the actuator: identity off by {aware_defect:+.1e}, "
-            f"RMS {aware_rms:.4f}",
+            f"RMS {found.aware_rms:.4f}",
             abs(defect) > 1e-3, abs(aware_defect) < 1e-6,
             {"identity_defect": defect, "aware_identity_defect": aware_defect,
-             "aware_rms": aware_rms, "nominal_rms": rms_tracking_error(nominal)})
+             "aware_rms": found.aware_rms, "nominal_rms": found.nominal_rms})
 
 
 def _input_direction() -> tuple[str, str, bool, bool, dict[str, float]]:
