@@ -33,6 +33,7 @@ import nbformat
 
 from adaptive_audit.grading import confine, sandbox, schema
 from adaptive_audit.grading.settings import GradeSettings
+from adaptive_audit.processes import run_with_deadline
 
 __all__ = ["JobContext", "run_notebook", "run_notebooks", "failure", "kernel_slot",
            "WORKER_MEMORY_MB", "MAX_WORKER_FILE", "MAX_SLOTS"]
@@ -138,16 +139,11 @@ def run_notebook(raw: bytes, variant: dict[int, dict[str, float]], context: JobC
                             "IPYTHONDIR": str(cwd / ".ipython")})
     try:
         with open(job / "worker.log", "wb") as log:
-            process = subprocess.Popen(argv, cwd=job, env=environment,
-                                       stdin=subprocess.DEVNULL, stdout=log, stderr=log,
-                                       start_new_session=True,
-                                       preexec_fn=functools.partial(_limit_worker, os.getpid()))
             try:
-                process.wait(timeout=max(seconds, 1.0))
+                process = run_with_deadline(
+                    argv, timeout=max(seconds, 1.0), cwd=job, env=environment, stdout=log,
+                    stderr=log, preexec_fn=functools.partial(_limit_worker, os.getpid()))
             except subprocess.TimeoutExpired:
-                with contextlib.suppress(OSError):
-                    os.killpg(process.pid, signal.SIGKILL)
-                process.wait()
                 return failure("timeout", f"the submission ran longer than "
                                 f"{settings.timeout:g} s in all")
         result_file = job / "result.json"

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import math
 import os
-import signal
 import subprocess
 import tempfile
 import threading
@@ -31,6 +30,7 @@ from adaptive_audit.ports.protocol import (
     read_port_csv,
 )
 from adaptive_audit.ports.registry import PORTS, Port, find_program
+from adaptive_audit.processes import run_with_deadline
 from adaptive_audit.simulate import simulate, time_grid
 
 __all__ = ["PortResult", "Comparison", "compare_ports"]
@@ -122,16 +122,8 @@ def _last_finite(values: np.ndarray) -> tuple[float, float]:
 
 # -- running ---------------------------------------------------------------------------------
 def _run(argv: list[str], cwd: Path, deadline: float) -> subprocess.CompletedProcess:
-    remaining = max(deadline - time.monotonic(), 0.1)
-    process = subprocess.Popen(argv, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               stdin=subprocess.DEVNULL, text=True, start_new_session=True)
-    try:
-        out, err = process.communicate(timeout=remaining)
-    except subprocess.TimeoutExpired:
-        os.killpg(process.pid, signal.SIGKILL)
-        process.communicate()
-        raise
-    return subprocess.CompletedProcess(argv, process.returncode, out, err)
+    return run_with_deadline(argv, timeout=max(deadline - time.monotonic(), 0.1), cwd=cwd,
+                             text=True)
 
 
 def _evaluate(port: Port, config: Configuration, library: dict[str, Any]) -> PortResult:
