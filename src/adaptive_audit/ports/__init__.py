@@ -25,7 +25,13 @@ printed RMS lines), :mod:`.comparison` (building, running and judging each port
 against the library) and :mod:`.blockdiagram` (the Simulink-equivalent diagram).
 """
 
-from adaptive_audit.ports.comparison import Comparison, PortResult, compare_ports
+from adaptive_audit.ports.comparison import (
+    PORT_STATUS_TEXT,
+    Comparison,
+    PortResult,
+    PortStatus,
+    compare_ports,
+)
 from adaptive_audit.ports.protocol import (
     PORT_PARAMETERS,
     port_configuration,
@@ -34,5 +40,6 @@ from adaptive_audit.ports.protocol import (
 )
 from adaptive_audit.ports.registry import PORTS, Port, select_ports
 
-__all__ = ["Port", "PortResult", "Comparison", "PORTS", "PORT_PARAMETERS", "compare_ports",
+__all__ = ["Port", "PortResult", "PortStatus", "PORT_STATUS_TEXT", "Comparison", "PORTS",
+           "PORT_PARAMETERS", "compare_ports",
            "port_configuration", "read_port_csv", "ports_directory", "select_ports"]

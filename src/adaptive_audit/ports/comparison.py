@@ -7,6 +7,7 @@ missing toolchain or a failure is a :class:`PortResult` too, never an exception.
 
 from __future__ import annotations
 
+import enum
 import math
 import os
 import subprocess
@@ -31,17 +32,33 @@ from adaptive_audit.ports.protocol import (
 )
 from adaptive_audit.ports.registry import PORTS, Port, find_program
 from adaptive_audit.processes import run_with_deadline
-from adaptive_audit.simulate import simulate, time_grid
+from adaptive_audit.simulate import Trajectory, simulate, time_grid
 
-__all__ = ["PortResult", "Comparison", "compare_ports"]
+__all__ = ["PortStatus", "PORT_STATUS_TEXT", "PortResult", "Comparison", "compare_ports"]
 
 _STDERR_TAIL = 2000
 
 
 
+class PortStatus(enum.StrEnum):
+    """How a port's run ended."""
+
+    OK = "ok"
+    MISSING_TOOLCHAIN = "missing-toolchain"
+    FAILED = "failed"
+
+
+#: What each status means, as the comparison's table and the report say it.
+PORT_STATUS_TEXT: dict[PortStatus, str] = {
+    PortStatus.OK: "ran, and its CSV and printed RMS agree with themselves",
+    PortStatus.MISSING_TOOLCHAIN: "its compiler or interpreter is not installed",
+    PortStatus.FAILED: "did not build, did not run, timed out, or wrote what cannot be read",
+}
+
+
 @dataclass(frozen=True)
 class PortResult:
-    """The outcome of one port: status ``ok``, ``missing-toolchain`` or ``failed``.
+    """The outcome of one port: a :class:`PortStatus`.
 
     ``rms_*`` come from the port's CSV; ``library_rms_*`` are the library's RMS
     errors on the same output grid (the RMS depends on the grid it is sampled on:
@@ -51,7 +68,7 @@ class PortResult:
     """
 
     language: str
-    status: str
+    status: PortStatus
     method: str
     seconds: float
     message: str = ""
@@ -66,7 +83,7 @@ class PortResult:
     data: np.ndarray | None = field(default=None, repr=False, compare=False)
 
     def as_dict(self) -> dict[str, Any]:
-        return {"language": self.language, "status": self.status, "method": self.method,
+        return {"language": self.language, "status": str(self.status), "method": self.method,
                 "rms_matched": self.rms_matched, "rms_hidden": self.rms_hidden,
                 "max_abs_diff_x": self.max_abs_diff_x, "seconds": self.seconds,
                 "samples": self.samples, "message": self.message,
@@ -126,11 +143,11 @@ def _run(argv: list[str], cwd: Path, deadline: float) -> subprocess.CompletedPro
                              text=True)
 
 
-def _evaluate(port: Port, config: Configuration, library: dict[str, Any]) -> PortResult:
+def _evaluate(port: Port, config: Configuration, library: _LibraryRuns) -> PortResult:
     start = time.monotonic()
 
     def result(status: str, message: str = "", **values: Any) -> PortResult:
-        return PortResult(port.language, status, port.method, time.monotonic() - start,
+        return PortResult(port.language, PortStatus(status), port.method, time.monotonic() - start,
                           message, **values)
 
     programs: dict[str, str] = {}
@@ -175,12 +192,12 @@ def _evaluate(port: Port, config: Configuration, library: dict[str, Any]) -> Por
 
 
 def _judge(result: Callable[..., PortResult], data: np.ndarray, stdout: str,
-           config: Configuration, library: dict[str, Any]) -> PortResult:
+           config: Configuration, library: _LibraryRuns) -> PortResult:
     count = data.shape[0]
     port_grid = np.linspace(0.0, config.final_time, count)
     if not np.allclose(data[:, 0], port_grid, rtol=0, atol=1e-9 * max(config.final_time, 1)):
         return result("failed", "the time column is not linspace(0, final_time, N)")
-    lib = library["on_grid"](count)
+    lib = library.on_grid(count)
     rms = {"matched": rms_error(data[:, 2], data[:, 1]),
            "hidden": rms_error(data[:, 3], data[:, 1])}
     printed = printed_rms(stdout)
@@ -201,27 +218,41 @@ def _judge(result: Callable[..., PortResult], data: np.ndarray, stdout: str,
                   theta_hat_final_hidden=_last_finite(data[:, 6:8]), samples=count,
                   library_rms_matched=rms_tracking_error(lib["matched"]),
                   library_rms_hidden=rms_tracking_error(lib["hidden"]),
-                  data=data if library["keep_data"] else None)
+                  data=data if library.keep_data else None)
 
 
 
-def _library_runs(config: Configuration, keep_data: bool) -> dict[str, Any]:
-    """The library's runs of the ports' experiment, on any port's grid (cached)."""
-    cache: dict[int, dict[str, Any]] = {}
-    lock = threading.Lock()
-    configs = {"matched": config.replace(disturbance_amplitude=0.0),
-               "hidden": config.resolved("hidden")}
+@dataclass(frozen=True)
+class _LibraryRuns:
+    """The library's runs of the ports' experiment, on any port's grid (cached).
 
-    def on_grid(count: int) -> dict[str, Any]:
-        with lock:  # ports on the same grid share one library run
-            if count not in cache:
-                dt = config.final_time / (count - 1)
-                cache[count] = {s: simulate(c.replace(dt=dt), s) for s, c in configs.items()}
-            return cache[count]
+    Ports on one grid share one pair of runs; ``rms`` holds the library's RMS errors on
+    the configuration's own grid.
+    """
 
-    default = on_grid(time_grid(config).size)
-    return {"on_grid": on_grid, "keep_data": keep_data,
-            "rms": {s: rms_tracking_error(default[s]) for s in configs}}
+    config: Configuration
+    keep_data: bool
+    rms: dict[str, float]
+    _cache: dict[int, dict[str, Trajectory]] = field(default_factory=dict, repr=False)
+    _lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
+
+    @classmethod
+    def run(cls, config: Configuration, keep_data: bool) -> _LibraryRuns:
+        runs = cls(config, keep_data, {})
+        default = runs.on_grid(time_grid(config).size)
+        runs.rms.update({s: rms_tracking_error(run) for s, run in default.items()})
+        return runs
+
+    def on_grid(self, count: int) -> dict[str, Trajectory]:
+        """Both scenarios sampled on ``count`` points over ``[0, final_time]``."""
+        configs = {"matched": self.config.replace(disturbance_amplitude=0.0),
+                   "hidden": self.config.resolved("hidden")}
+        with self._lock:
+            if count not in self._cache:
+                dt = self.config.final_time / (count - 1)
+                self._cache[count] = {s: simulate(c.replace(dt=dt), s)
+                                      for s, c in configs.items()}
+            return self._cache[count]
 
 
 def compare_ports(config: Configuration | None = None, ports: Sequence[Port] = PORTS, *,
@@ -245,7 +276,7 @@ def compare_ports(config: Configuration | None = None, ports: Sequence[Port] = P
     """
     cfg = config or Configuration()
     port_configuration(cfg)  # reject unsupported settings before any work
-    library = _library_runs(cfg, keep_data)
+    library = _LibraryRuns.run(cfg, keep_data)
     results: list[PortResult | None] = [None] * len(ports)
     done = 0
     with ThreadPoolExecutor(max_workers=jobs or os.cpu_count() or 1) as pool:
@@ -256,5 +287,5 @@ def compare_ports(config: Configuration | None = None, ports: Sequence[Port] = P
             done += 1
             if progress is not None:
                 progress(results[index], done, len(ports))
-    return Comparison(cfg, library["rms"]["matched"], library["rms"]["hidden"],
+    return Comparison(cfg, library.rms["matched"], library.rms["hidden"],
                       tuple(r for r in results if r is not None))
