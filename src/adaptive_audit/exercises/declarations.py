@@ -9,12 +9,14 @@ in.  :class:`CheckResult` is the outcome of one check
 
 from __future__ import annotations
 
+import enum
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-__all__ = ["KINDS", "NOT_ATTEMPTED", "Params", "Answer", "Check", "Problem", "CheckResult"]
+__all__ = ["KINDS", "NOT_ATTEMPTED", "Params", "Answer", "Check", "Problem", "CheckResult",
+           "CheckStatus", "CHECK_STATUS_TEXT"]
 
 #: The kinds of answer a problem can ask for.
 KINDS = ("number", "array", "expression", "function", "boolean", "choice", "set")
@@ -251,21 +253,36 @@ class Problem:
         return self.statement.format(**{k: f"{v:g}" for k, v in values.items()})
 
 
+class CheckStatus(enum.StrEnum):
+    """The outcome of one check (see :data:`CHECK_STATUS_TEXT`)."""
+
+    PASSED = "passed"
+    PARTIAL = "partial"
+    FAILED = "failed"
+    NOT_ATTEMPTED = "not attempted"
+    MISSING = "missing"
+
+
+#: What each check status means, as the feedback says it.
+CHECK_STATUS_TEXT: dict[CheckStatus, str] = {
+    CheckStatus.PASSED: "right: every point",
+    CheckStatus.PARTIAL: "a function right on some of the inputs: that share of the points",
+    CheckStatus.FAILED: "wrong: no points",
+    CheckStatus.NOT_ATTEMPTED: "the stub is still there",
+    CheckStatus.MISSING: "the name is not defined",
+}
+
+
 @dataclass(frozen=True)
 class CheckResult:
-    """The outcome of one check.
-
-    ``status`` is ``passed``, ``partial`` (a function right on some of the inputs:
-    that share of the points), ``failed``, ``not attempted`` or ``missing`` (the name
-    is not defined).
-    """
+    """The outcome of one check: a :class:`CheckStatus`, the points awarded, the message."""
 
     problem: int
     check: str
     answer: str
     points: float
     awarded: float
-    status: str
+    status: CheckStatus
     message: str
     hidden: bool
 
@@ -275,5 +292,5 @@ class CheckResult:
 
     def as_dict(self) -> dict[str, Any]:
         return {"problem": self.problem, "check": self.check, "answer": self.answer,
-                "points": self.points, "awarded": self.awarded, "status": self.status,
+                "points": self.points, "awarded": self.awarded, "status": str(self.status),
                 "message": self.message, "hidden": self.hidden}

@@ -19,7 +19,14 @@ from adaptive_audit.exercises.comparison import (
     miss_in_words,
     number_close,
 )
-from adaptive_audit.exercises.declarations import Answer, Check, CheckResult, Params, Problem
+from adaptive_audit.exercises.declarations import (
+    Answer,
+    Check,
+    CheckResult,
+    CheckStatus,
+    Params,
+    Problem,
+)
 from adaptive_audit.exercises.extraction import HOOK_REMOVED
 
 __all__ = ["grade_answers"]
@@ -55,7 +62,7 @@ def grade_answers(problem: Problem, extracted: Mapping[str, Any], params: Params
         def result(status: str, message: str, awarded: float = 0.0,
                    check: Check = check) -> CheckResult:
             return CheckResult(problem.number, check.id, check.answer, check.points, awarded,
-                               status, message, check.hidden)
+                               CheckStatus(status), message, check.hidden)
 
         datas = {name: extracted.get(name, {"status": "missing"}) for name in check.reads}
         blocked = [(name, d["status"]) for name, d in datas.items() if d["status"] != "ok"]

@@ -26,11 +26,13 @@ from typing import Any
 
 from adaptive_audit.exercises.comparison import ACCEPTED, miss_in_words, normalize_choice
 from adaptive_audit.exercises.declarations import (
+    CHECK_STATUS_TEXT,
     KINDS,
     NOT_ATTEMPTED,
     Answer,
     Check,
     CheckResult,
+    CheckStatus,
     Params,
     Problem,
 )
@@ -38,7 +40,8 @@ from adaptive_audit.exercises.expressions import parse_srepr, parse_term
 from adaptive_audit.exercises.extraction import extract_from_request, library_root
 from adaptive_audit.exercises.judging import grade_answers
 
-__all__ = ["KINDS", "ACCEPTED", "Answer", "Check", "Problem", "CheckResult", "NOT_ATTEMPTED",
+__all__ = ["KINDS", "ACCEPTED", "Answer", "Check", "Problem", "CheckResult", "CheckStatus",
+           "CHECK_STATUS_TEXT", "NOT_ATTEMPTED",
            "Params", "answer_request", "extract_from_request", "extract_answers",
            "grade_answers", "parse_srepr", "parse_term", "normalize_choice", "miss_in_words"]
 
