@@ -38,11 +38,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from distributed.diagnostics.plugin import WorkerPlugin
+
 from adaptive_audit.grading import jobs, sandbox
 from adaptive_audit.grading.settings import GradeSettings
 
 __all__ = ["RemoteRun", "parse_scheduler", "open_client", "run_remote", "worker_sandbox",
-           "allowed_failures", "ALLOWED_FAILURES"]
+           "allowed_failures", "ALLOWED_FAILURES", "SandboxResource", "SANDBOX_RESOURCE"]
 
 #: Worker deaths a task survives: it is rerun once, then recorded as ``worker-died``.
 ALLOWED_FAILURES = 1
@@ -198,6 +200,31 @@ def _new_worker_state() -> _WorkerState:
         (scratch / "stage").mkdir()
         stage = sandbox.stage_student_package(scratch / "stage")
     return _WorkerState(sandboxed, text, scratch, stage)
+
+
+#: The Dask resource a worker that can sandbox offers (one per thread), and a
+#: sandboxed run's tasks ask for.
+SANDBOX_RESOURCE = "adaptive-audit-sandbox"
+
+
+class SandboxResource(WorkerPlugin):
+    """Offer :data:`SANDBOX_RESOURCE` on every worker that can sandbox a kernel.
+
+    A worker plugin runs on each worker now and on each that joins later, a worker
+    restarted after a death included (it comes back with a new address, so a list
+    of addresses would lose it). A worker that cannot sandbox offers nothing, and a
+    sandboxed run's task never goes there.
+    """
+
+    name = "adaptive-audit-sandbox"
+
+    async def setup(self, worker: Any) -> None:
+        import asyncio
+
+        # staging the package copies files: off the worker's event loop
+        state = await asyncio.get_running_loop().run_in_executor(None, _worker_state)
+        if state.sandboxed:
+            await worker.set_resources(**{SANDBOX_RESOURCE: float(worker.state.nthreads)})
 
 
 def worker_sandbox() -> tuple[bool, str]:

@@ -299,8 +299,9 @@ def _run_locally(todo: _Todo, settings: GradeSettings, sandboxed: bool,
 def _cluster_sandbox(client: Any) -> tuple[bool, str, tuple[str, ...]]:
     """Whether the cluster's workers sandbox kernels, how, and which can.
 
-    If any worker can, the run is sandboxed and its tasks go only to those workers
-    (a worker that cannot would refuse them); if none can, it runs unsandboxed and
+    If any worker can, the run is sandboxed and its tasks ask for the resource those
+    workers offer (:class:`~adaptive_audit.grading.cluster.SandboxResource`: a worker
+    that joins or restarts later offers it too); if none can, it runs unsandboxed and
     says so, as a local run without bubblewrap does.
     """
     from adaptive_audit.grading.cluster import worker_sandbox
@@ -321,9 +322,16 @@ def _run_on_cluster(client: Any, todo: _Todo, settings: GradeSettings, sandboxed
     from distributed import as_completed as completed
     from distributed.scheduler import KilledWorker
 
-    from adaptive_audit.grading.cluster import allowed_failures, run_remote
+    from adaptive_audit.grading.cluster import (
+        SANDBOX_RESOURCE,
+        SandboxResource,
+        allowed_failures,
+        run_remote,
+    )
 
     attempts = allowed_failures(client) + 1
+    if sandboxed:  # tasks go only to workers that can sandbox, restarted ones too
+        client.register_plugin(SandboxResource())
 
     requests = _cached_requests()
     threads = sum(w["nthreads"] for w in client.scheduler_info(n_workers=-1)["workers"]
@@ -353,7 +361,7 @@ def _run_on_cluster(client: Any, todo: _Todo, settings: GradeSettings, sandboxed
             future = client.submit(run_remote, notebooks, variant, settings,
                                    requests(variant), sandboxed, pure=False,
                                    key=f"grade-{submission.file}-{uuid.uuid4().hex[:8]}",
-                                   workers=list(able) or None, allow_other_workers=False)
+                                   resources={SANDBOX_RESOURCE: 1} if sandboxed else None)
             tasks[future] = entry
             running.add(future)
 
