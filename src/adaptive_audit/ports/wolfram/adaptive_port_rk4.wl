@@ -4,7 +4,9 @@
    Runs in Mathics3 (the open-source interpreter, which has no NDSolve) and in
    Mathematica.  The step is the lesson notebook's largest step,
    h = final_time * MaxStepFraction = final_time / 2000 (Section 16), unless
-   "dt=..." is given; the output grid is the step grid.
+   "dt=..." is given; the output grid is the step grid.  In Mathics3 a run takes well
+   under a minute when llvmlite is installed (its Compile makes machine code of the RK4
+   step; see portScenario), several minutes without it.
 
    Arguments, as a list of strings: "--out" FILE, "--config" FILE, "name=value" ...
    Mathics3:      mathics -q -c 'portArguments = {"--out", "x.csv"}; Get["adaptive_port_rk4.wl"]'
@@ -58,54 +60,94 @@ portConfiguration[arguments_List] := Module[{cfg = portDefaults, out = "adaptive
     portFail["need dt > 0, final_time >= dt and actuator_time_constant > 0"]];
   {cfg, out}];
 
-(* Both scenarios are integrated together: every quantity is a pair {matched, hidden},
-   so one evaluation of the right-hand side serves both (Mathics3 evaluates slowly, and
-   its cost is per evaluation, not per element).  hid = {0, 1} selects the input channel:
-   u_c itself (matched) or the hidden actuator state z with the disturbance (hidden). *)
-portRates[cfg_Association] := With[{th1 = cfg["theta1"], th2 = cfg["theta2"],
-    k = cfg["feedback_gain"], g1 = cfg["gamma1"], g2 = cfg["gamma2"],
+(* The lesson's closed loop (Sections 11-12) for one scenario, as the rates of the state
+   s = {x, z, theta1_hat, theta2_hat}.  z is the hidden actuator's state: in the matched
+   scenario u_c drives the plant and z stays 0; in the hidden one z lags u_c with the time
+   constant tau, and the disturbance acts on the plant.  The arguments may be numbers or
+   symbols (portScenario uses both). *)
+portCommand[cfg_Association][t_, x_, a_, b_] := With[{k = cfg["feedback_gain"],
+    ra = cfg["reference_amplitude"], rw = cfg["reference_frequency"]},
+  (* u_c = -theta_hat . phi + r' - k e with phi = {x, x^3}, r = ra Sin[rw t], e = x - r *)
+  -a x - b x^3 + ra rw Cos[rw t] - k (x - ra Sin[rw t])];
+
+portRates[cfg_Association, hidden_][t_, {x_, z_, a_, b_}] := With[{th1 = cfg["theta1"],
+    th2 = cfg["theta2"], g1 = cfg["gamma1"], g2 = cfg["gamma2"],
     tau = cfg["actuator_time_constant"], sig = cfg["leakage"],
     da = cfg["disturbance_amplitude"], dw = cfg["disturbance_frequency"],
-    ra = cfg["reference_amplitude"], rw = cfg["reference_frequency"], hid = {0., 1.}},
-  {(* u_c = -theta_hat . phi + r' - k e with phi = {x, x^3} (Section 11) *)
-   Function[{t, x, a, b}, -a x - b x^3 + ra rw Cos[rw t] - k (x - ra Sin[rw t])],
-   Function[{t, x, z, a, b, active}, Block[{e, u, x3},
-     x3 = x^3; e = x - ra Sin[rw t];
-     u = -a x - b x3 + ra rw Cos[rw t] - k e;
-     (active #) & /@ {th1 x + th2 x3 + hid (z + da Sin[dw t]) + (1 - hid) u,
-       hid (u - z)/tau, g1 x e - sig a, g2 x3 e - sig b}]]}];
+    e = x - cfg["reference_amplitude"] Sin[cfg["reference_frequency"] t],
+    u = portCommand[cfg][t, x, a, b]},
+  If[hidden,
+    {th1 x + th2 x^3 + z + da Sin[dw t], (u - z)/tau, g1 x e - sig a, g2 x^3 e - sig b},
+    {th1 x + th2 x^3 + u, 0., g1 x e - sig a, g2 x^3 e - sig b}]];
 
-(* Fixed-step RK4 of both scenarios, each sample written to the CSV as it is reached.
-   A scenario whose |x| exceeds state_limit is frozen (its rates multiplied by 0) and its
-   samples from then on are nan, as in the lesson.  Nothing is kept but the current
-   state and the running sums of the RMS: Mathics3 aborts on operations over lists of
-   thousands of entries ($IterationLimit), so the loop builds none.
-   Returns the RMS errors {matched, hidden}. *)
-portStream[cfg_Association, stream_] := Module[{h = cfg["dt"], limit = cfg["state_limit"],
-    command, rate, s, active = {1., 1.}, k1, k2, k3, k4, t, r, u, n, sums = {0., 0.},
-    counts = {0., 0.}, shown},
-  {command, rate} = portRates[cfg];
-  n = Round[cfg["final_time"]/h] + 1;
-  s = N[{{cfg["x0"], cfg["x0"]}, {0., 0.}, {cfg["theta1_hat0"], cfg["theta1_hat0"]},
-    {cfg["theta2_hat0"], cfg["theta2_hat0"]}}];
+(* One step of the classical fourth-order Runge-Kutta method, from s at time t. *)
+portRk4Step[rates_, h_, t_, s_] := Module[{k1, k2, k3, k4},
+  k1 = rates[t, s];
+  k2 = rates[t + h/2, s + h/2 k1];
+  k3 = rates[t + h/2, s + h/2 k2];
+  k4 = rates[t + h, s + h k3];
+  s + h/6 (k1 + 2 k2 + 2 k3 + k4)];
+
+(* Mathics3 evaluates every arithmetic operation on its own, at a fraction of a
+   millisecond each, so 2000 steps of portRk4Step with numbers take minutes.  Instead
+   the step is evaluated once with symbols, which writes it out as one formula per state
+   component in (t, x, z, a, b), and each formula is compiled: with llvmlite installed,
+   Mathics3's Compile turns it into machine code, and a step costs four calls
+   (Mathematica compiles it too).  Without llvmlite, Compile would hand the formulas back
+   to the interpreter, which is slower still, so the step is then taken with numbers as
+   written above, with a note on stderr.
+   Returns {advance, command}: advance[t, x, z, a, b] is the state one step later,
+   command[t, x, z, a, b] the commanded input u_c.  The compiled functions are kept in
+   local symbols and called by name: Mathics3 would evaluate a compiled function's
+   formula again wherever the function itself is pasted into an expression. *)
+portScenario[cfg_Association, hidden_] := Module[{t, x, z, a, b, h = cfg["dt"],
+    rates = portRates[cfg, hidden], formulas, stepX, stepZ, stepA, stepB, input},
+  formulas = Append[portRk4Step[rates, h, t, {x, z, a, b}], portCommand[cfg][t, x, a, b]];
+  {stepX, stepZ, stepA, stepB, input} = Table[With[{formula = formulas[[j]]},
+    Compile[{{t, _Real}, {x, _Real}, {z, _Real}, {a, _Real}, {b, _Real}}, formula]], {j, 5}];
+  If[portMachineCodeQ[stepX],
+    {Function[{t, x, z, a, b}, {stepX[t, x, z, a, b], stepZ[t, x, z, a, b],
+       stepA[t, x, z, a, b], stepB[t, x, z, a, b]}],
+     input},
+    portNote["Mathics3's Compile made no machine code (is llvmlite installed?); " <>
+      "the interpreter takes the RK4 steps, which takes several minutes"];
+    {Function[{t, x, z, a, b}, portRk4Step[rates, h, t, {x, z, a, b}]],
+     Function[{t, x, z, a, b}, portCommand[cfg][t, x, a, b]]}]];
+
+(* Mathics3 shows in a compiled function's last part what Compile made of it:
+   -CompiledCode- (machine code, from llvmlite) or -PythonizedCode- (the interpreter).
+   Mathematica always compiles. *)
+portMachineCodeQ[f_] := ! StringContainsQ[ToString[Last[f]], "PythonizedCode"];
+
+portNote[message_String] := WriteString["stderr", "adaptive_port_rk4: note: " <> message <> "\n"];
+
+(* Fixed-step RK4 of both scenarios on the lesson's grid linspace(0, final_time, n),
+   each sample written to the CSV as it is reached; the state of a scenario is kept in
+   the scalars x, z, a = theta1_hat, b = theta2_hat with the suffix m (matched) or
+   h (hidden).  Once |x| exceeds state_limit a scenario is frozen and its samples are
+   nan, as in the lesson.  Only the running sums of the RMS are kept: Mathics3 evaluates
+   a long list again at each access.  Returns the RMS errors {matched, hidden}. *)
+portStream[cfg_Association, stream_] := Module[{n, t, r, limit = cfg["state_limit"],
+    advanceM, commandM, advanceH, commandH, xm, zm, am, bm, um, xh, zh, ah, bh, uh,
+    onM = True, onH = True, sumM = 0., sumH = 0., countM = 0, countH = 0},
+  {advanceM, commandM} = portScenario[cfg, False];
+  {advanceH, commandH} = portScenario[cfg, True];
+  {xm, zm, am, bm} = {xh, zh, ah, bh} =
+    N[{cfg["x0"], 0., cfg["theta1_hat0"], cfg["theta2_hat0"]}];
+  n = Round[cfg["final_time"]/cfg["dt"]] + 1;
+  (* Do over a list: Do[..., {i, n}] compares and adds i symbolically at each pass *)
   Do[
-    t = N[cfg["final_time"] (i - 1)/(n - 1)];  (* the lesson's grid, linspace(0, T, n) *)
+    t = N[cfg["final_time"] (i - 1)/(n - 1)];  (* as numpy's linspace(0, T, n) *)
     r = cfg["reference_amplitude"] Sin[cfg["reference_frequency"] t];
-    active = active {Boole[Abs[s[[1, 1]]] <= limit], Boole[Abs[s[[1, 2]]] <= limit]};
-    u = command[t, s[[1]], s[[3]], s[[4]]];
-    shown[v_, j_] := If[active[[j]] > 0, v, Indeterminate];
-    WriteString[stream, portRow[{t, r, shown[s[[1, 1]], 1], shown[s[[1, 2]], 2],
-      shown[s[[3, 1]], 1], shown[s[[4, 1]], 1], shown[s[[3, 2]], 2], shown[s[[4, 2]], 2],
-      shown[u[[1]], 1], shown[u[[2]], 2]}], "\n"];
-    sums = sums + active (s[[1]] - r)^2; counts = counts + active;
-    If[i < n,
-      k1 = rate[t, Sequence @@ s, active];
-      k2 = rate[t + h/2, Sequence @@ (s + h/2 k1), active];
-      k3 = rate[t + h/2, Sequence @@ (s + h/2 k2), active];
-      k4 = rate[t + h, Sequence @@ (s + h k3), active];
-      s = s + h/6 (k1 + 2 k2 + 2 k3 + k4)],
-    {i, n}];
-  Sqrt[sums/counts]];
+    If[onM && Abs[xm] > limit, onM = False; xm = am = bm = Indeterminate];
+    If[onH && Abs[xh] > limit, onH = False; xh = ah = bh = Indeterminate];
+    um = If[onM, commandM[t, xm, zm, am, bm], Indeterminate];
+    uh = If[onH, commandH[t, xh, zh, ah, bh], Indeterminate];
+    WriteString[stream, portRow[{t, r, xm, xh, am, bm, ah, bh, um, uh}], "\n"];
+    If[onM, sumM += (xm - r)^2; countM++; {xm, zm, am, bm} = advanceM[t, xm, zm, am, bm]];
+    If[onH, sumH += (xh - r)^2; countH++; {xh, zh, ah, bh} = advanceH[t, xh, zh, ah, bh]],
+    {i, Range[n]}];
+  {Sqrt[sumM/countM], Sqrt[sumH/countH]}];
 
 portRms[xs_List, refs_List] := Module[{pairs = Select[Transpose[{xs, refs}], NumberQ[#[[1]]] &]},
   Sqrt[Mean[(pairs[[All, 1]] - pairs[[All, 2]])^2]]];
