@@ -68,7 +68,7 @@ def test_port_reproduces_lesson_and_library(default_comparison, language):
 
 @pytest.mark.slow
 def test_ports_agree_beyond_the_defaults():
-    # The Mathics3 port always takes 2001 steps (h = final_time/2000): about 5 minutes.
+    # The Mathics3 port always takes 2001 steps (h = final_time/2000): about a minute.
     config = Configuration(final_time=3.0, gamma1=6.0, actuator_time_constant=0.2,
                            feedback_gain=2.5, x0=0.4, disturbance_amplitude=0.05)
     comparison = compare_ports(config)

@@ -126,7 +126,7 @@ def _compare(args: argparse.Namespace) -> int:
 
     slow = any("Mathics" in p.language for p in ports)
     noun = "port" if len(ports) == 1 else "ports"
-    print(f"running {len(ports)} {noun}{' (the Mathics3 port takes minutes)' if slow else ''} ...",
+    print(f"running {len(ports)} {noun}{' (the Mathics3 port takes about a minute)' if slow else ''} ...",
           file=sys.stderr, flush=True)
     comparison = compare_ports(config, ports, jobs=args.jobs, progress=report)
     if args.json:
