@@ -48,8 +48,10 @@ for port in PORTS:
 # `compare_ports` builds each port in a scratch folder and runs it with the same
 # configuration file. It reads the CSV the port writes (the lesson's column schema)
 # and simulates the library on the port's own output grid. The Wolfram Language ports
-# are left out here. The Mathics3 interpreter needs about ten minutes for the RK4
-# loop, and `wolframscript` is proprietary. The test suite runs the Mathics3 port
+# are left out here. The Mathics3 interpreter needs about a minute for the RK4 loop
+# (with its step compiled through llvmlite; several minutes without), more than a
+# notebook that runs in seconds should spend, and `wolframscript` is proprietary.
+# The test suite runs the Mathics3 port
 # (`tests/test_ports.py`), and so does `adaptive-audit compare --only wolfram`.
 #
 # Which toolchains exist differs between machines, so the table below is not part of
