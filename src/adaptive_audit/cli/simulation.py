@@ -126,8 +126,8 @@ def _compare(args: argparse.Namespace) -> int:
 
     slow = any("Mathics" in p.language for p in ports)
     noun = "port" if len(ports) == 1 else "ports"
-    print(f"running {len(ports)} {noun}{' (the Mathics3 port takes about a minute)' if slow else ''} ...",
-          file=sys.stderr, flush=True)
+    note = " (the Mathics3 port takes about a minute)" if slow else ""
+    print(f"running {len(ports)} {noun}{note} ...", file=sys.stderr, flush=True)
     comparison = compare_ports(config, ports, jobs=args.jobs, progress=report)
     if args.json:
         print(json.dumps(comparison.as_dict(), indent=2, allow_nan=False))
