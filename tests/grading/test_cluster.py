@@ -295,11 +295,12 @@ def test_the_cluster_is_sandboxed_if_any_worker_can():
     from adaptive_audit.grading.grader import _cluster_sandbox
 
     able, unable = (True, "bubblewrap 0.8"), (False, "bwrap not found")
-    assert _cluster_sandbox(_FakeClient({"a": able, "b": able})) == (True, "bubblewrap 0.8")
-    sandboxed, text = _cluster_sandbox(_FakeClient({"a": able, "b": unable}))
-    assert sandboxed and "1 of 2 workers cannot" in text
+    assert _cluster_sandbox(_FakeClient({"a": able, "b": able})) == \
+        (True, "bubblewrap 0.8", ("a", "b"))
+    sandboxed, text, workers = _cluster_sandbox(_FakeClient({"a": able, "b": unable}))
+    assert sandboxed and "on 1 of 2 workers" in text and workers == ("a",)
     assert _cluster_sandbox(_FakeClient({"a": unable, "b": unable})) == \
-        (False, "no worker can: bwrap not found")
+        (False, "no worker can: bwrap not found", ())
 
 
 def test_a_worker_that_cannot_sandbox_refuses_a_sandboxed_run(monkeypatch, tmp_path):

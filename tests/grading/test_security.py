@@ -206,7 +206,7 @@ def test_nothing_outside_the_scratch_changed(graded):
     assert _checkout_files() == graded["checkout"]
     out = graded["out"]
     made = {str(p.relative_to(out)) for p in out.rglob("*") if p.is_file()}
-    assert made == {"gradebook.csv", "summary.html"} | {
+    assert made == {"gradebook.csv", "summary.html", "run.json"} | {
         m for m in made if m.startswith(("results/", "feedback/")) and
         m.endswith((".json", ".html"))}
     assert _cgroups() == graded["cgroups"]  # every job's cgroup was removed
