@@ -9,7 +9,6 @@ values are the fixtures' own numbers, not the exporter's.
 from __future__ import annotations
 
 import csv
-import hashlib
 import json
 import zipfile
 from pathlib import Path
@@ -19,6 +18,7 @@ import pytest
 from adaptive_audit.cli import main
 from adaptive_audit.grading.lms import export_grades, read_graded
 from adaptive_audit.grading.roster import Student, read_roster, roster_columns
+from grading_support import tree_digest
 
 POINTS = 51.0
 GRADEBOOK_COLUMNS = ("submission", "student", "name", "status", "score", "points",
@@ -104,15 +104,6 @@ def roster(tmp_path: Path) -> Path:
 def read_rows(path: Path) -> list[list[str]]:
     with open(path, newline="", encoding="utf-8") as stream:
         return list(csv.reader(stream))
-
-
-def tree_digest(folder: Path) -> str:
-    digest = hashlib.sha256()
-    for path in sorted(folder.rglob("*")):
-        digest.update(str(path.relative_to(folder)).encode())
-        if path.is_file():
-            digest.update(path.read_bytes())
-    return digest.hexdigest()
 
 
 # -- the roster ---------------------------------------------------------------------------

@@ -65,10 +65,6 @@ __all__ = ["GradeSettings", "Submission", "GradeRun", "discover", "grade_submiss
 #: The file that says what a run grades and whether it finished (``OUT/run.json``).
 RUN_FILE = "run.json"
 
-#: The gradebook's text (kept under its old name for the tests that read it).
-_gradebook = gradebook_text
-
-
 @dataclass(frozen=True)
 class GradeRun:
     """What a run produced: one record per submission, and the output paths."""
