@@ -61,3 +61,53 @@ def test_the_critical_frequency_is_the_whole_plants_phase_crossover():
     assert pole + pair == pytest.approx(180.0, abs=0.1)
     measured = np.degrees(np.angle(plant_frequency_response(16.1))) % 360.0
     assert measured == pytest.approx(-(pole + pair) % 360.0, abs=1e-6)
+
+
+def _cascade_reference(frequency: float, amplitude: float, leakage: float,
+                       final_time: float, dt: float):
+    """The loop in another realisation, by DOP853 at rtol 1e-13: the first-order part
+    ``w' = -w + 2u`` feeding the pair ``y'' + 30 y' + 229 y = 229 w`` (the two factors
+    of G commute), with the lesson's updates written out again here.  Returns the
+    grid, ``y`` on it (up to the escape) and the escape time of ``|y| = 20``."""
+    from scipy.integrate import solve_ivp
+
+    def rate(t, s):
+        w, y, v, ym, kr, ky = s
+        r = 0.3 + amplitude * math.sin(frequency * t)
+        u = kr * r + ky * y
+        e = y - ym
+        return [-w + 2.0 * u, v, 229.0 * w - 30.0 * v - 229.0 * y, 3.0 * (r - ym),
+                -e * r - leakage * (kr - 1.14), -e * y - leakage * (ky + 0.65)]
+
+    def escape(t, s):
+        return abs(s[1]) - 20.0
+
+    escape.terminal = True
+    grid = np.linspace(0.0, final_time, round(final_time / dt) + 1)
+    solution = solve_ivp(rate, (0.0, final_time), [0, 0, 0, 0, 1.14, -0.65], method="DOP853",
+                         rtol=1e-13, atol=1e-15, events=escape, dense_output=True)
+    reached = grid[grid <= solution.t[-1]]
+    escaped = solution.t_events[0][0] if solution.status == 1 else None
+    return reached, solution.sol(reached)[1], escaped
+
+
+@pytest.mark.parametrize(("frequency", "amplitude", "leakage"), [
+    (16.1, 1.85, 0.0),  # the lesson's instability, near t = 21 s
+    (16.1, 1.85, 0.5),  # leakage holds it
+    (30.0, 1.0, 0.0),  # past the crossover, bounded
+])
+def test_the_run_matches_an_independent_realisation(frequency, amplitude, leakage):
+    # LSODA at rtol 1e-10 (the explorer's 40 s horizon): every sample within 1e-6 of
+    # the output's range of the reference, and the same escape time to 1e-6 s
+    run = simulate_rohrs(amplitude=amplitude, frequency=frequency, leakage=leakage,
+                         final_time=40.0, dt=0.02)
+    grid, y, escaped = _cascade_reference(frequency, amplitude, leakage, 40.0, 0.02)
+    assert run.diverged == (escaped is not None)
+    finite = np.isfinite(run.y)
+    if escaped is not None:
+        assert run.divergence_time == pytest.approx(escaped, abs=1e-6)
+        assert not finite[run.time >= escaped].any()
+    before = grid[grid < (escaped if escaped is not None else np.inf)]
+    assert finite[: before.size].all()
+    span = np.max(np.abs(y[: before.size]))
+    assert np.max(np.abs(run.y[: before.size] - y[: before.size])) < 1e-6 * span

@@ -6,9 +6,9 @@ the loop goes unstable; leakage ``sigma`` pulls the gains back toward their init
 values.  The figure shows ``y`` against the model output, the two gains, and the true
 plant's phase with the chosen frequency marked.
 
-A Rohrs run integrates stiff, fast poles at ``rtol = 1e-8`` and costs far more than
-the case-study loop; the explorer keeps the runs it has made (keyed on the values),
-so a value visited before is redrawn at once.
+A Rohrs run is some two hundred periods of a fast reference (LSODA in Fortran, see
+:func:`~adaptive_audit.plants.rohrs.simulate_rohrs`); the explorer also keeps the
+runs it has made (keyed on the values), so a value visited before is redrawn at once.
 """
 
 from __future__ import annotations

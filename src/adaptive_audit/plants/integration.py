@@ -21,20 +21,33 @@ The contract, which every model relies on and none restates:
   right-hand side, so that no step straddles a jump of the model; a model with
   no switch is one segment.
 * **Solver.** ``solve_ivp``'s default RK45 at ``rtol`` and ``atol``, steps of at
-  most ``max_step``.
+  most ``max_step``; or, with ``solver="LSODA"``, ODEPACK's LSODA through
+  ``scipy.integrate.odeint``, for a long, oscillatory run that must be fast (the
+  Rohrs loop behind a slider).  ``odeint`` runs the whole segment in Fortran and
+  only the right-hand side in Python, where ``solve_ivp`` pays some 60 us of
+  Python a step; it has no events, so the escape is found on the grid: the first
+  sample with ``|y[index]| >= bound`` marks the step in which it happened, and a
+  terminal ``solve_ivp`` event from the sample before it, at the same tolerances,
+  gives its time.  So that nothing overflows after an escape, the right-hand side
+  is zero once ``|y[index]|`` exceeds ``10 bound``: those samples are NaN anyway.
 """
 
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from itertools import pairwise
+from typing import Any, Literal
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from scipy.integrate import ODEintWarning, odeint, solve_ivp
 
-__all__ = ["GridSolution", "integrate_on_grid", "RTOL", "ATOL"]
+__all__ = ["GridSolution", "integrate_on_grid", "RTOL", "ATOL", "SOLVERS"]
+
+#: What ``integrate_on_grid(solver=...)`` accepts.
+SOLVERS = ("RK45", "LSODA")
 
 #: The solver's tolerances for a model that names none of its own.
 RTOL, ATOL = 1e-10, 1e-12
@@ -89,7 +102,8 @@ def integrate_on_grid(rate: Rate | Sequence[Rate], initial: Sequence[float],
                       final_time: float, dt: float, *,
                       limit: tuple[int, float] | None = None, rtol: float = RTOL,
                       atol: float = ATOL, max_step: float = math.inf,
-                      switches: Sequence[float] = ()) -> GridSolution:
+                      switches: Sequence[float] = (),
+                      solver: Literal["RK45", "LSODA"] = "RK45") -> GridSolution:
     """Integrate ``rate`` from ``initial`` and sample it on the output grid.
 
     Parameters
@@ -108,6 +122,8 @@ def integrate_on_grid(rate: Rate | Sequence[Rate], initial: Sequence[float],
         The longest step the solver may take [s].
     switches : sequence of float
         Increasing times in ``(0, final_time)`` at which the model changes.
+    solver : {"RK45", "LSODA"}
+        ``solve_ivp``'s RK45, or ``odeint``'s LSODA (the module's contract).
 
     Returns
     -------
@@ -117,8 +133,8 @@ def integrate_on_grid(rate: Rate | Sequence[Rate], initial: Sequence[float],
     Raises
     ------
     ValueError
-        If ``switches`` is not increasing inside ``(0, final_time)``, or ``rate``
-        is not one callable per segment.
+        If ``switches`` is not increasing inside ``(0, final_time)``, ``rate``
+        is not one callable per segment, or ``solver`` is not one of :data:`SOLVERS`.
 
     Examples
     --------
@@ -127,6 +143,8 @@ def integrate_on_grid(rate: Rate | Sequence[Rate], initial: Sequence[float],
     >>> run.diverged, round(run.divergence_time, 6), int(np.isnan(run.values[0]).sum())
     (True, 0.693147, 2)
     """
+    if solver not in SOLVERS:
+        raise ValueError(f"`solver` must be one of {', '.join(SOLVERS)}; got {solver!r}.")
     bounds = [0.0, *switches, final_time]
     if any(not low < high for low, high in pairwise(bounds)):
         raise ValueError(f"`switches` must increase inside (0, final_time) = "
@@ -151,18 +169,86 @@ def integrate_on_grid(rate: Rate | Sequence[Rate], initial: Sequence[float],
     pieces = _segments(grid, bounds)
     for number, ((low, high, times), segment_rate) in enumerate(zip(pieces, rates)):
         last = number == len(pieces) - 1
-        solution = solve_ivp(segment_rate, (low, high), start, t_eval=times, events=events,
-                             rtol=rtol, atol=atol, max_step=max_step, dense_output=not last)
-        reached = np.asarray(solution.y).reshape(len(initial), -1)  # empty if it failed at once
-        values[:, filled: filled + reached.shape[1]] = reached
-        filled += reached.shape[1]
-        if solution.status == 1:
-            diverged, divergence_time = True, float(solution.t_events[0][0])
+        if solver == "LSODA":
+            segment = _lsoda_segment(segment_rate, low, high, times, start, limit, events,
+                                     rtol, atol, max_step)
+        else:
+            segment = _rk45_segment(segment_rate, low, high, times, start, events, rtol,
+                                    atol, max_step, last)
+        values[:, filled: filled + segment.values.shape[1]] = segment.values
+        filled += segment.values.shape[1]
+        if segment.escape_time is not None:
+            diverged, divergence_time = True, segment.escape_time
             break
-        if solution.status < 0:
-            completed, message = False, str(solution.message)
+        if segment.message:
+            completed, message = False, segment.message
             break
-        if not last:
-            start = solution.sol(high)
+        start = segment.end_state
     return GridSolution(grid, values, diverged, divergence_time, completed=completed,
                         message=message)
+
+
+@dataclass(frozen=True)
+class _Segment:
+    values: np.ndarray  # (states, samples reached)
+    end_state: Any  # at the segment's end, when it got there
+    escape_time: float | None = None
+    message: str = ""  # why the solver stopped early, if it did
+
+
+def _rk45_segment(rate: Rate, low: float, high: float, times: np.ndarray, start: Any,
+                  events: Any, rtol: float, atol: float, max_step: float,
+                  last: bool) -> _Segment:
+    solution = solve_ivp(rate, (low, high), start, t_eval=times, events=events,
+                         rtol=rtol, atol=atol, max_step=max_step, dense_output=not last)
+    reached = np.asarray(solution.y).reshape(len(start), -1)  # empty if it failed at once
+    if solution.status == 1:
+        return _Segment(reached, None, escape_time=float(solution.t_events[0][0]))
+    if solution.status < 0:
+        return _Segment(reached, None, message=str(solution.message))
+    return _Segment(reached, None if last else solution.sol(high))
+
+
+def _lsoda_segment(rate: Rate, low: float, high: float, times: np.ndarray, start: Any,
+                   limit: tuple[int, float] | None, events: Any, rtol: float, atol: float,
+                   max_step: float) -> _Segment:
+    """One segment by ``odeint``; the escape found on the samples, then located."""
+    size = len(start)
+    if limit is not None:
+        index, ceiling = limit[0], 10.0 * limit[1]
+
+        def frozen(t: float, y: np.ndarray) -> Any:
+            return [0.0] * size if abs(y[index]) > ceiling else rate(t, y)
+    else:
+        frozen = rate
+    # odeint reports at every time it is given, the start first; the segment's end is
+    # needed for the next segment even when no grid point falls on it
+    inside = times[times > low]
+    ends_on_grid = inside.size > 0 and inside[-1] == high
+    given = np.concatenate(([low], inside, [] if ends_on_grid else [high]))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ODEintWarning)  # its message is kept below
+        states, info = odeint(frozen, np.asarray(start, dtype=float), given, rtol=rtol,
+                              atol=atol, hmax=0.0 if math.isinf(max_step) else max_step,
+                              mxstep=1_000_000, full_output=True, tfirst=True)
+    # output i + 1 holds when the solver reached its time (info["tcur"][i])
+    reached = 1 + int(np.argmin(np.append(info["tcur"] >= given[1:], False)))
+    states = states[:reached]
+    message = "" if reached == given.size else f"odeint (LSODA): {info['message']}"
+    if limit is not None:
+        beyond = np.flatnonzero(np.abs(states[:, limit[0]]) >= limit[1])
+        if beyond.size and beyond[0] > 0:
+            k = int(beyond[0])
+            located = solve_ivp(rate, (given[k - 1], given[k]), states[k - 1], events=events,
+                                rtol=rtol, atol=atol, max_step=max_step)
+            when = (float(located.t_events[0][0]) if located.status == 1 and
+                    located.t_events[0].size else float(given[k]))
+            return _Segment(_on_grid(states[:k], given, times), None, escape_time=when)
+    values = _on_grid(states, given, times)
+    return _Segment(values, None if message else states[-1], message=message)
+
+
+def _on_grid(states: np.ndarray, given: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """The rows of ``states`` (at ``given[:len(states)]``) that are grid points, as columns."""
+    on_grid = np.isin(given[: len(states)], times)
+    return states[on_grid].T

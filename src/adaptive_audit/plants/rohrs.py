@@ -26,10 +26,14 @@ import numpy as np
 from adaptive_audit.configuration import require_positive
 from adaptive_audit.plants.integration import integrate_on_grid
 
-__all__ = ["RohrsRun", "simulate_rohrs", "plant_frequency_response"]
+__all__ = ["RohrsRun", "simulate_rohrs", "plant_frequency_response", "ROHRS_RTOL",
+           "ROHRS_ATOL"]
 
 _DENOMINATOR = (31.0, 259.0, 229.0)  # s^3 + 31 s^2 + 259 s + 229
 _NUMERATOR = 458.0  # 2 * 229
+
+#: The solver's tolerances for a Rohrs run (LSODA; see :func:`simulate_rohrs`).
+ROHRS_RTOL, ROHRS_ATOL = 1e-10, 1e-12
 
 
 @dataclass(frozen=True, eq=False)
@@ -70,6 +74,10 @@ def simulate_rohrs(offset: float = 0.3, amplitude: float = 1.85, frequency: floa
     ``noise_amplitude`` adds the output disturbance ``n(t) = noise_amplitude
     sin(noise_frequency t)`` to the measured output the controller and the
     adaptive law use (Rohrs et al.'s second mechanism).
+
+    The loop is integrated by LSODA (``scipy.integrate.odeint``) at
+    :data:`ROHRS_RTOL` and :data:`ROHRS_ATOL`, steps of at most 0.02 s, on the grid
+    of :func:`~adaptive_audit.plants.integration.integrate_on_grid`.
     """
     require_positive(gamma=gamma, final_time=final_time, dt=dt, output_limit=output_limit)
     if not (math.isfinite(leakage) and leakage >= 0):
@@ -88,9 +96,13 @@ def simulate_rohrs(offset: float = 0.3, amplitude: float = 1.85, frequency: floa
                 -gamma * e * r - leakage * (kr - k_r0), -gamma * e * y - leakage * (ky - k_y0)]
 
     # |y| = 458 |x1| reaches output_limit when |x1| reaches output_limit / 458.
+    # LSODA in Fortran (odeint): a run is hundreds of periods of a fast reference,
+    # tens of thousands of right-hand sides, and the explorer of notebook 04 needs it
+    # within a slider's 100 ms; rtol 1e-10 keeps it as accurate as RK45 was at 1e-8
+    # (tests/test_rohrs.py, against DOP853 at 1e-13)
     run = integrate_on_grid(rate, [0, 0, 0, 0, k_r0, k_y0], final_time, dt,
-                            limit=(0, output_limit / _NUMERATOR), rtol=1e-8, atol=1e-10,
-                            max_step=0.02)
+                            limit=(0, output_limit / _NUMERATOR), rtol=ROHRS_RTOL,
+                            atol=ROHRS_ATOL, max_step=0.02, solver="LSODA")
     values = run.values
     return RohrsRun(run.time, _NUMERATOR * values[0], values[3], values[4], values[5],
                     run.diverged, run.divergence_time)
