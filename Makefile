@@ -7,6 +7,8 @@ BIN    := $(VENV)/bin
 OUT    ?= report/build
 # Optional dependency groups installed into .venv; CI adds "ports" (see .ci/run).
 EXTRAS ?= test
+# pytest-xdist workers for `make test`: one per core
+TEST_WORKERS ?= auto
 comma  := ,
 # One stamp per set of extras, so changing EXTRAS (or pyproject.toml) reinstalls.
 STAMP  := $(VENV)/.installed-$(subst $(comma),-,$(EXTRAS))
@@ -25,10 +27,10 @@ $(STAMP): pyproject.toml instructor/pyproject.toml
 report: $(STAMP)
 	$(BIN)/adaptive-audit report --out $(OUT) $(if $(CONFIG),--config $(CONFIG),)
 
-## test: lint, then the whole test suite
+## test: lint, then the whole test suite on every core (TEST_WORKERS=0 for one process)
 test: $(STAMP)
 	$(BIN)/ruff check src instructor tests benchmarks tools
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n $(TEST_WORKERS) --dist loadgroup
 
 ## notebooks: rebuild and execute the notebooks from notebooks/ (NAMES="a b" for some)
 notebooks: $(STAMP)

@@ -231,7 +231,10 @@ def _run(notebook, extra: str):
     notebook.cells.append(nbformat.v4.new_code_cell(extra))
     NotebookClient(notebook, timeout=300, kernel_name="python3",
                    resources={"metadata": {"path": str(ROOT / "lessons")}}).execute()
-    return json.loads(notebook.cells[-1].outputs[-1]["text"])
+    # the kernel may send one print in several stream messages (a busy machine does)
+    printed = "".join(o["text"] for o in notebook.cells[-1].outputs
+                      if o["output_type"] == "stream" and o["name"] == "stdout")
+    return json.loads(printed)
 
 
 REPORT = ("import json\nfrom adaptive_audit.exercises import grade\n"

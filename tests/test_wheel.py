@@ -13,6 +13,7 @@ from __future__ import annotations
 import csv
 import json
 import os
+import shutil
 import subprocess
 import sys
 import sysconfig
@@ -28,8 +29,13 @@ IN_CI = bool(os.environ.get("CI"))
 def installed(tmp_path_factory):
     """(python of the fresh environment, an empty working directory, its environment)."""
     root = tmp_path_factory.mktemp("wheel")
+    # built from a copy: setuptools writes build/ and egg-info into the tree it builds,
+    # and the checkout must not change under tests that run at the same time
+    source = root / "source"
+    shutil.copytree(ROOT, source, ignore=shutil.ignore_patterns(
+        ".git", ".venv", "build", "*.egg-info", "__pycache__", ".*_cache", ".hypothesis"))
     built = subprocess.run([sys.executable, "-m", "pip", "wheel", "--quiet", "--no-deps",
-                            "-w", str(root / "dist"), str(ROOT)], capture_output=True,
+                            "-w", str(root / "dist"), str(source)], capture_output=True,
                            text=True, timeout=600)
     assert built.returncode == 0, built.stderr[-2000:]
     (wheel,) = (root / "dist").glob("adaptive_audit-*.whl")

@@ -2,9 +2,14 @@
 
 from __future__ import annotations
 
+import pytest
 from markupsafe import escape
 
 from grading_support import ROOT
+
+# these files read the graded batch of conftest.py (a session fixture, made once per
+# xdist worker): one group keeps them on one worker, so it is graded once
+pytestmark = pytest.mark.xdist_group("graded-batch")
 
 
 def test_feedback_never_shows_hidden_checks(batch):

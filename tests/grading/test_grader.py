@@ -20,6 +20,10 @@ from adaptive_audit.grading.roster import variant_parameters
 from grading_support import FAST, ROOT, TOTAL, _expected, rows_of
 from hostile_corpus import GOOD_P2, notebook
 
+# these files read the graded batch of conftest.py (a session fixture, made once per
+# xdist worker): one group keeps them on one worker, so it is graded once
+pytestmark = pytest.mark.xdist_group("graded-batch")
+
 
 def test_every_submission_gets_its_row_and_status(batch):
     _, out, run, _, lines = batch

@@ -470,11 +470,25 @@ def test_cli_bad_input_exit_2_with_one_line(graded, roster, tmp_path, capsys):
 
 @pytest.mark.slow
 def test_a_real_grading_run_exports(tmp_path, monkeypatch):
+    from adaptive_audit.grading.sandbox import sandbox_available
+
+    # the sandbox has its own tests; its probe is cached per process, so the answer
+    # given here must not outlive this test (a later batch in this process would
+    # otherwise run unsandboxed)
+    monkeypatch.setenv("ADAPTIVE_AUDIT_NO_SANDBOX", "1")
+    sandbox_available.cache_clear()
+    try:
+        _grade_and_export(tmp_path)
+    finally:
+        monkeypatch.delenv("ADAPTIVE_AUDIT_NO_SANDBOX")
+        sandbox_available.cache_clear()
+
+
+def _grade_and_export(tmp_path):
     from adaptive_audit.exercises import problems
     from adaptive_audit.grading.grader import GradeSettings, grade_submissions
     from hostile_corpus import GOOD_P2, notebook
 
-    monkeypatch.setenv("ADAPTIVE_AUDIT_NO_SANDBOX", "1")  # the sandbox has its own tests
     subs = tmp_path / "subs"
     subs.mkdir()
     (subs / "alice.ipynb").write_text(notebook(GOOD_P2))

@@ -17,6 +17,10 @@ from adaptive_audit.grading.sandbox import KERNEL_HOME
 from grading_support import ROOT, rows_of, tree_digest
 from hostile_corpus import GOOD_P2, notebook
 
+# these files read the graded batch of conftest.py (a session fixture, made once per
+# xdist worker): one group keeps them on one worker, so it is graded once
+pytestmark = pytest.mark.xdist_group("graded-batch")
+
 #: What ``socket.create_connection(("pypi.org", 443))`` meets in the kernel: no resolver
 #: configuration and no nameserver reachable (glibc's EAI_AGAIN).
 NO_NAME_RESOLUTION = "gaierror: [Errno -3] Temporary failure in name resolution"

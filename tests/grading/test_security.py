@@ -36,7 +36,16 @@ GRADER_PEAK_MB = 600
 _RUNNER = r"""
 import json, resource, sys
 from pathlib import Path
+from adaptive_audit.grading import confine
 from adaptive_audit.grading.grader import GradeSettings, grade_submissions
+made = []  # the cgroups this batch makes, by path: other batches may run beside it
+make_cgroup = confine.make_cgroup
+def recording(name, limits):
+    cgroup = make_cgroup(name, limits)
+    if cgroup is not None:
+        made.extend(cgroup.folders)
+    return cgroup
+confine.make_cgroup = recording
 limits = json.loads(sys.argv[3])
 settings = GradeSettings(jobs=2, timeout=limits["timeout"], cell_timeout=limits["cell_timeout"],
                          memory_mb=limits["memory_mb"], processes=limits["processes"],
@@ -44,7 +53,8 @@ settings = GradeSettings(jobs=2, timeout=limits["timeout"], cell_timeout=limits[
 run = grade_submissions(sys.argv[1], sys.argv[2], settings)
 status = Path("/proc/self/status").read_text()
 peak = next(int(l.split()[1]) for l in status.splitlines() if l.startswith("VmHWM"))
-print(json.dumps({"peak_kib": peak, "sandboxed": run.sandboxed, "sandbox": run.sandbox}))
+print(json.dumps({"peak_kib": peak, "sandboxed": run.sandboxed, "sandbox": run.sandbox,
+                  "cgroups": made}))
 """
 
 
@@ -66,13 +76,6 @@ def _checkout_files() -> set[str]:
     return {line[3:] for line in listed.splitlines() if line[:2] in ("??", "!!")
             and not line[3:].startswith((".venv/", ".pytest_cache/", ".hypothesis/"))
             and "__pycache__" not in line}
-
-
-def _cgroups() -> set[str]:
-    found = set()
-    for hierarchy in ("/sys/fs/cgroup", "/sys/fs/cgroup/memory", "/sys/fs/cgroup/pids"):
-        found |= {str(p) for p in Path(hierarchy).glob("**/adaptive-audit-*")}
-    return found
 
 
 def _build(base: Path) -> tuple[Path, Path, dict]:
@@ -124,7 +127,11 @@ def _as_user_modes() -> list[str]:
     return modes
 
 
-@pytest.fixture(scope="module", params=_as_user_modes())
+# each mode is a group of its own, so that under xdist the two batches (mostly waiting
+# for kernels and time limits) run side by side
+@pytest.fixture(scope="module", params=[
+    pytest.param(mode, marks=pytest.mark.xdist_group(f"security-{mode}"))
+    for mode in _as_user_modes()])
 def graded(request):
     available, why = sandbox_available()
     if not available:
@@ -138,11 +145,10 @@ def graded(request):
         if as_user is not None:
             for path in [base, *base.rglob("*")]:
                 os.lchown(path, as_user, as_user)
-        before_subs, before_checkout, cgroups = _digest(subs), _checkout_files(), _cgroups()
+        before_subs, before_checkout = _digest(subs), _checkout_files()
         info = _grade(subs, out, as_user)
         yield {"subs": subs, "out": out, "attacks": attacks, "info": info,
-               "before": before_subs, "checkout": before_checkout, "mode": request.param,
-               "cgroups": cgroups}
+               "before": before_subs, "checkout": before_checkout, "mode": request.param}
     finally:
         shutil.rmtree(base, ignore_errors=True)
 
@@ -209,7 +215,12 @@ def test_nothing_outside_the_scratch_changed(graded):
     assert made == {"gradebook.csv", "summary.html", "run.json"} | {
         m for m in made if m.startswith(("results/", "feedback/")) and
         m.endswith((".json", ".html"))}
-    assert _cgroups() == graded["cgroups"]  # every job's cgroup was removed
+    # every cgroup this batch made was removed (a root grader makes one per job)
+    made = graded["info"]["cgroups"]
+    assert not [folder for folder in made if Path(folder).exists()]
+    if graded["mode"] == "self" and os.geteuid() == 0:
+        assert made
+    assert all(Path(folder).name.startswith("adaptive-audit-job-") for folder in made)
 
 
 def test_the_grader_stayed_small(graded):
