@@ -67,7 +67,7 @@ def simulate_input_direction(controller: str = "nussbaum", *, a: float = 1.0,
         return b if b_after is None or t < switch_time else b_after
 
     def rate(t: float, s: np.ndarray) -> list[float]:
-        x, zeta = s
+        x, zeta = s.tolist()
         u = nussbaum_gain(zeta) * x if controller == "nussbaum" else -gain * x
         return [a * x + gain_at(t) * u, x * x if controller == "nussbaum" else 0.0]
 
@@ -105,7 +105,7 @@ def simulate_zero_dynamics(lam: float = 0.5, *, beta: float = 0.0, a: float = 1.
     amp, freq = reference_amplitude, reference_frequency
 
     def rate(t: float, s: np.ndarray) -> list[float]:
-        y, eta = s
+        y, eta = s.tolist()
         r, r_rate = amp * math.sin(freq * t), amp * freq * math.cos(freq * t)
         w = y + beta * eta
         u = -a * y - eta - beta * (lam * eta + y) + r_rate - gain * (w - r)

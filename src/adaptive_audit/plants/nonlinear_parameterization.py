@@ -114,7 +114,7 @@ def simulate_local_gradient(name: str = "sin", *, theta: float = 2.0, theta_hat0
     a, w = reference_amplitude, reference_frequency
 
     def rate(t: float, y: np.ndarray) -> list[float]:
-        x, estimate = y
+        x, estimate = y.tolist()
         r, r_rate = a * math.sin(w * t), a * w * math.cos(w * t)
         e = x - r
         u = -f(x, estimate) + r_rate - feedback_gain * e

@@ -87,7 +87,7 @@ def simulate_rohrs(offset: float = 0.3, amplitude: float = 1.85, frequency: floa
     a2, a1, a0 = _DENOMINATOR
 
     def rate(t: float, s: np.ndarray) -> list[float]:
-        x1, x2, x3, ym, kr, ky = s
+        x1, x2, x3, ym, kr, ky = s.tolist()  # plain floats: numpy scalars are slower
         r = offset + amplitude * math.sin(frequency * t)
         y = _NUMERATOR * x1 + noise_amplitude * math.sin(noise_frequency * t)
         u = kr * r + ky * y
