@@ -156,6 +156,7 @@ map_resolution = 3
 
 [report]
 ports = "none"
+variants = 4
 """
 
 

@@ -444,8 +444,9 @@ def test_failing_experiment_leaves_the_previous_report(built, monkeypatch):
     steps = tuple(dataclasses.replace(step, run=broken) if step.name == "tau sweep" else step
                   for step in evidence.STEPS)
     monkeypatch.setattr(evidence, "STEPS", steps)
+    # few variants: the steps before the broken one run again, and need not be long
     with pytest.raises(ExperimentError, match="`tau sweep` failed: FloatingPointError"):
-        build_report(SETTINGS, out, fresh=True)
+        build_report(dataclasses.replace(SETTINGS, variants=2), out, fresh=True)
     assert _snapshot(out) == before
     assert sorted(p.name for p in (out / ".cache").iterdir()) == cache_before
 

@@ -46,6 +46,7 @@ map_resolution = 12
 
 [report]
 ports = ["c++", "java"]
+variants = 7
 """)
     settings = load_report_settings(path)
     assert settings.configuration == Configuration(theta1=1.2, actuator_time_constant=0.05,
@@ -53,7 +54,7 @@ ports = ["c++", "java"]
     assert settings.thresholds.unexplained_residual == 0.05 and settings.thresholds.window == 4
     assert settings.tau_values == (0.01, 0.1) and settings.feedback_gains == (3,)
     assert settings.map_resolution == 12
-    assert settings.ports == ("c++", "java")
+    assert settings.ports == ("c++", "java") and settings.variants == 7
     again = settings_from_mapping(settings.as_dict())
     assert again == settings
 
@@ -77,7 +78,11 @@ ports = ["c++", "java"]
     ("[sweeps]\ngamma_scale = [1, true]", r"\[sweeps\] gamma_scale: True is not allowed"),
     ("[report]\nports = \"all\"", r"\[report\] ports = 'all': allowed are \"auto\""),
     ("[report]\nports = [\"fortran\"]", r"\[report\] ports: no port is named `fortran`"),
-    ("[report]\njobs = 2", r"\[report\] unknown key `jobs`; allowed: ports"),
+    ("[report]\njobs = 2", r"\[report\] unknown key `jobs`; allowed: ports, variants"),
+    ("[report]\nvariants = 1", r"\[report\] variants = 1: allowed is a whole number from 2 to"),
+    ("[report]\nvariants = 1001", r"\[report\] variants = 1001: allowed is a whole number"),
+    ("[report]\nvariants = 5.5", r"\[report\] variants = 5.5: allowed is a whole number"),
+    ("[report]\nvariants = true", r"\[report\] variants = True: allowed is a whole number"),
     ("configuration = 3", r"`configuration` must be a table"),
     ("[configuration\ntheta1 = 1", r"not valid TOML"),
 ])

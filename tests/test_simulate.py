@@ -531,3 +531,21 @@ def test_wide_batch_equals_first_implementation_bit_for_bit(first_implementation
     for a, b in zip(ours, reference, strict=True):
         for name in ("x", "z", "theta_hat"):
             np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+
+
+@pytest.mark.parametrize(("label", "config"), [
+    ("noisy, modified law", Configuration(noise_amplitude=0.02, noise_seed=4, leakage=0.1,
+                                          e_modification=0.3, projection_bound=2.0,
+                                          final_time=4.0)),
+    ("escapes at t = 0.197 s", Configuration(x0=3.0, theta2=1.0, state_limit=10.0,
+                                             final_time=2.0)),
+])
+def test_one_member_batch_equals_first_implementation_bit_for_bit(first_implementation,
+                                                                   label, config):
+    # a batch of one runs on the plain-float right-hand side (with the batch's freeze)
+    (ours,) = simulate_batch([config], "hidden")
+    (reference,) = first_implementation.simulate_batch([config], "hidden")
+    assert ours.diverged == reference.diverged == label.startswith("escapes")
+    assert ours.divergence_time == reference.divergence_time
+    for name in ("x", "z", "theta_hat"):
+        np.testing.assert_array_equal(getattr(ours, name), getattr(reference, name))

@@ -242,10 +242,27 @@ def _integrate_chunk(chunk: list[Configuration], scenario: Scenario, grid: np.nd
     first = chunk[0]
     params = _LoopParameters(chunk)
     hidden = scenario is Scenario.HIDDEN
+    if len(chunk) == 1:
+        # one member: the same rates over plain floats, some six times cheaper than
+        # numpy's on 1-element arrays (a screen's variants each have their own noise)
+        rate = _frozen(_scalar_rate(first, hidden), first.state_limit)
+    else:
+        rate = functools.partial(_closed_loop_rate, p=params, hidden=hidden, freeze=True)
     return _integrate(
-        functools.partial(_closed_loop_rate, p=params, hidden=hidden, freeze=True),
-        _initial_state(chunk), first, grid, params, hidden, freeze=True, rows=rows,
+        rate, _initial_state(chunk), first, grid, params, hidden, freeze=True, rows=rows,
         rtol=max(first.rtol / scale, _MIN_RTOL), atol=first.atol / scale)
+
+
+def _frozen(rate: Callable[[float, np.ndarray], list[float]], limit: float
+            ) -> Callable[[float, np.ndarray], list[float]]:
+    """``rate`` with :func:`_closed_loop_rate`'s freeze: times 0.0 once ``|x| >= limit``."""
+    def frozen(t: float, y: np.ndarray) -> list[float]:
+        rates = rate(t, y)
+        if abs(y[0]) < limit:
+            return rates
+        return [value * 0.0 for value in rates]
+
+    return frozen
 
 
 def _simulate_chunk(chunk: list[Configuration], scenario: Scenario,

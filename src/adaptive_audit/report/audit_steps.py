@@ -201,7 +201,7 @@ def calibrate_and_screen(settings: ReportSettings, earlier: Mapping[str, Any],
     from adaptive_audit import plotting
     from adaptive_audit.monitors import calibrate_monitors
 
-    calibration = calibrate_monitors(settings.configuration)
+    calibration = calibrate_monitors(settings.configuration, count=settings.variants)
     th = settings.thresholds
     calibration_data = {
         "count": calibration.count, "seed": calibration.seed, "margin": calibration.margin,
@@ -222,8 +222,10 @@ def calibrate_and_screen(settings: ReportSettings, earlier: Mapping[str, Any],
     screens = {}
     for index, kind in enumerate(SCREENS, start=1):
         if progress is not None:
-            progress(f"  screen {index}/{len(SCREENS)}: 20 randomized {kind} plants")
-        rows = screen_audit(kind, 20, seed=calibration.seed + 1, config=settings.configuration,
+            progress(f"  screen {index}/{len(SCREENS)}: {settings.variants} randomized {kind} "
+                     "plants")
+        rows = screen_audit(kind, settings.variants, seed=calibration.seed + 1,
+                            config=settings.configuration,
                             thresholds=th)
         counts: dict[str, int] = {}
         for row in rows:

@@ -18,6 +18,7 @@ An instructor's variant is a TOML file read by :func:`load_report_settings`::
 
     [report]
     ports = "auto"             # "auto", "none", or a list such as ["c++", "java"]
+    variants = 20              # randomized plants in the calibration and in each screen
 
 Every error names the key and what is allowed, in one line.
 """
@@ -51,6 +52,9 @@ MAX_SWEEP_VALUES = 50
 #: Cells per axis of the report's robustness map: 0 (no map) or 2 to this many.
 MAX_MAP_RESOLUTION = 200
 
+#: Randomized plants in the monitors' calibration and in each screen: at most.
+MAX_VARIANTS = 1000
+
 
 @dataclass(frozen=True)
 class ReportSettings:
@@ -74,6 +78,11 @@ class ReportSettings:
     ports : str or tuple of str
         ``"auto"`` runs every port whose toolchain is installed, ``"none"`` none,
         a tuple of name prefixes only those.
+    variants : int
+        Randomized matched plants the monitors' thresholds are calibrated on, and
+        randomized plants in each of the four screens (``[report] variants``).  A
+        calibrated monitor's false-alarm probability on a new matched plant is at
+        most ``1 / (variants + 1)``.
     """
 
     configuration: Configuration = field(default_factory=Configuration)
@@ -83,8 +92,14 @@ class ReportSettings:
     feedback_gains: tuple[float, ...] = (1.0, 2.0, 3.0, 5.0, 8.0, 12.0)
     map_resolution: int = 100
     ports: str | tuple[str, ...] = "auto"
+    variants: int = 20
 
     def __post_init__(self) -> None:
+        count = self.variants
+        if isinstance(count, bool) or not isinstance(count, int) or \
+                not 2 <= count <= MAX_VARIANTS:
+            raise ValueError(f"[report] variants = {count!r}: allowed is a whole number from 2 "
+                             f"to {MAX_VARIANTS}.")
         for key, name in SWEEP_KEYS.items():
             values = getattr(self, name)
             _check_sweep(key, values)
@@ -116,7 +131,7 @@ class ReportSettings:
                               for key, name in SWEEP_KEYS.items()},
                            "map_resolution": self.map_resolution},
                 "report": {"ports": self.ports if isinstance(self.ports, str)
-                           else list(self.ports)}}
+                           else list(self.ports), "variants": self.variants}}
 
 
 def _check_sweep(key: str, values: Any) -> None:
@@ -184,16 +199,17 @@ def settings_from_mapping(document: Mapping[str, Any]) -> ReportSettings:
 
     report_table = _table(document, "report")
     for key in report_table:
-        if key != "ports":
-            raise ValueError(f"[report] unknown key `{key}`; allowed: ports.")
+        if key not in ("ports", "variants"):
+            raise ValueError(f"[report] unknown key `{key}`; allowed: ports, variants.")
     ports = report_table.get("ports", "auto")
     if isinstance(ports, list):
         ports = tuple(ports)
     elif not isinstance(ports, str):
         raise ValueError(f"[report] ports = {ports!r}: allowed are \"auto\", \"none\" or a "
                          "list of port names.")
+    variants = report_table.get("variants", ReportSettings.variants)
     return ReportSettings(configuration=configuration, thresholds=thresholds, ports=ports,
-                          **sweeps)
+                          variants=variants, **sweeps)
 
 
 def load_report_settings(path: str | Path | None) -> ReportSettings:
