@@ -30,7 +30,7 @@ report: $(STAMP)
 ## test: lint, then the whole test suite on every core (TEST_WORKERS=0 for one process)
 test: $(STAMP)
 	$(BIN)/ruff check src instructor tests benchmarks tools
-	$(BIN)/python -m pytest -n $(TEST_WORKERS) --dist loadgroup
+	$(BIN)/python -m pytest -n $(TEST_WORKERS) --dist loadgroup --no-loadscope-reorder
 
 ## notebooks: rebuild and execute the notebooks from notebooks/ (NAMES="a b" for some)
 notebooks: $(STAMP)

@@ -57,15 +57,42 @@ def pytest_terminal_summary(terminalreporter) -> None:
         terminalreporter.write_line(table)
 
 
+#: Test files that take longest (seconds on the 2-core machine, session 8), run first so
+#: that the short ones fill in at the end: ``make test`` passes --no-loadscope-reorder,
+#: and xdist then hands out groups in this order.  A stale list costs time, not results.
+LONGEST_FIRST = (
+    "tests/grading/test_security.py",  # two batches of the hostile corpus, 120-150 each
+    "tests/grading/test_cluster.py",  # 160
+    "tests/grading/test_feedback.py",  # with test_grader and test_sandbox: 110
+    "tests/grading/test_grader.py",
+    "tests/grading/test_sandbox.py",
+    "tests/test_discrimination.py",  # 95
+    "tests/test_ports.py",  # 80
+    "tests/test_wheel.py",  # 80
+    "tests/test_report.py",  # 70
+    "tests/test_cli.py",  # 40
+)
+
+
 @pytest.hookimpl(tryfirst=True)  # before xdist reads the groups (--dist loadgroup)
 def pytest_collection_modifyitems(config, items) -> None:
-    """Give every test without an ``xdist_group`` its file as group.
+    """Put the longest files first; give every test without an ``xdist_group`` its file.
 
     Under ``--dist loadgroup`` a group runs on one worker, in order: a notebook's
     cells (nbval) share one kernel, and a module's fixtures are made once.  Files
     whose tests share a session fixture (the graded batch of tests/grading) name
     one group themselves.
     """
+    root = config.rootpath
+    rank = {name: index for index, name in enumerate(LONGEST_FIRST)}
+
+    def order(item) -> int:
+        try:
+            return rank.get(item.path.relative_to(root).as_posix(), len(rank))
+        except ValueError:
+            return len(rank)
+
+    items.sort(key=order)  # stable: each file's own order is kept
     for item in items:
         if item.get_closest_marker("xdist_group") is None:
             item.add_marker(pytest.mark.xdist_group(str(item.path)))
