@@ -98,3 +98,37 @@ def test_a_solution_that_blows_up_stops_with_the_solvers_message(solver):
     units = error_in_tolerance_units(run.values[0, before], 1.0 / (1.0 - run.time[before]),
                                      RTOL, ATOL)
     assert units.max() < 1e3  # near a pole the global error grows: a loose, finite bound
+
+
+def test_lsoda_finds_a_peak_that_passes_the_bound_between_samples():
+    # x = 1.5 sin(2 pi t) with samples every 0.06 s (16 a period) and bound 1.498: the
+    # peak at t = 0.25 passes the bound between the samples at 0.24 and 0.30 (both below
+    # it); the exact crossing is where sin(2 pi t) = 1.498/1.5
+    def rate(t, y):
+        return [1.5 * 2 * math.pi * math.cos(2 * math.pi * t)]
+
+    grid_step = 0.06
+    samples = 1.5 * np.sin(2 * math.pi * np.arange(0.0, 1.0, grid_step))
+    assert np.abs(samples).max() < 1.498  # no sample is beyond it (the nearest: 1.4970)
+    run = integrate_on_grid(rate, [0.0], 1.02, grid_step, limit=(0, 1.498), solver="LSODA")
+    exact = math.asin(1.498 / 1.5) / (2 * math.pi)
+    assert run.diverged and run.divergence_time == pytest.approx(exact, abs=1e-8)
+    assert np.isnan(run.values[0, run.time > exact]).all()
+
+
+def test_lsoda_ends_a_run_whose_state_goes_nan():
+    run = integrate_on_grid(lambda t, y: [math.nan if t > 0.5 else -y[0]], [1.0], 1.0, 0.1,
+                            solver="LSODA")
+    assert not run.completed and "not finite" in run.message
+    assert np.isnan(run.values[0, run.time >= 0.5 + 1e-9]).all()
+    units = error_in_tolerance_units(run.values[0, :5], np.exp(-run.time[:5]), RTOL, ATOL)
+    assert units.max() < UNITS["LSODA"]
+
+
+def test_lsoda_integrates_a_start_beyond_the_bound():
+    # from 30 with bound 2: x' = -x decays (no crossing from below, nothing frozen)
+    run = integrate_on_grid(lambda t, y: [-y[0]], [30.0], 1.0, 0.25, limit=(0, 2.0),
+                            solver="LSODA")
+    assert not run.diverged
+    units = error_in_tolerance_units(run.values[0], 30.0 * np.exp(-run.time), RTOL, ATOL)
+    assert units.max() < UNITS["LSODA"]

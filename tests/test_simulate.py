@@ -540,12 +540,15 @@ def test_wide_batch_equals_first_implementation_bit_for_bit(first_implementation
     ("escapes at t = 0.197 s", Configuration(x0=3.0, theta2=1.0, state_limit=10.0,
                                              final_time=2.0)),
 ])
+@pytest.mark.parametrize("scenario", ["matched", "hidden"])
 def test_one_member_batch_equals_first_implementation_bit_for_bit(first_implementation,
-                                                                   label, config):
+                                                                   label, config, scenario):
     # a batch of one runs on the plain-float right-hand side (with the batch's freeze)
-    (ours,) = simulate_batch([config], "hidden")
-    (reference,) = first_implementation.simulate_batch([config], "hidden")
-    assert ours.diverged == reference.diverged == label.startswith("escapes")
+    (ours,) = simulate_batch([config], scenario)
+    (reference,) = first_implementation.simulate_batch([config], scenario)
+    assert ours.diverged == reference.diverged
+    if scenario == "hidden":
+        assert ours.diverged == label.startswith("escapes")
     assert ours.divergence_time == reference.divergence_time
     for name in ("x", "z", "theta_hat"):
         np.testing.assert_array_equal(getattr(ours, name), getattr(reference, name))

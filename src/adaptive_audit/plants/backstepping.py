@@ -94,7 +94,7 @@ def simulate_strict_feedback(design: str = "backstepping", *, theta: float = 1.0
         return r, r1, r2, z1, z2, d_alpha_dx1, tau
 
     def rate(t: float, s: np.ndarray) -> list[float]:
-        x1, x2, estimate = s.tolist()
+        x1, x2, estimate = s  # numpy scalars: x**2 of a wild stage is inf
         _, r1, r2, z1, z2, d_alpha_dx1, tau = signals(t, x1, x2, estimate)
         if design == "backstepping":
             u = (-z1 - c2 * z2 + d_alpha_dx1 * (x2 + estimate * x1**2)
@@ -167,7 +167,7 @@ def simulate_actuator_aware(*, theta: tuple[float, float] = (0.8, -0.4),
         return r, r1, r2, z1, z2, d_alpha_dx, weight
 
     def rate(t: float, s: np.ndarray) -> list[float]:
-        x, z, a, b = s.tolist()
+        x, z, a, b = s  # numpy scalars: x**2 of a wild stage is inf
         _, r1, r2, z1, z2, d_alpha_dx, weight = pieces(t, x, z, a, b)
         a_rate, b_rate = g[0] * x * weight, g[1] * x**3 * weight
         # d alpha / d theta_hat = -phi

@@ -25,11 +25,17 @@ The contract, which every model relies on and none restates:
   ``scipy.integrate.odeint``, for a long, oscillatory run that must be fast (the
   Rohrs loop behind a slider).  ``odeint`` runs the whole segment in Fortran and
   only the right-hand side in Python, where ``solve_ivp`` pays some 60 us of
-  Python a step; it has no events, so the escape is found on the grid: the first
-  sample with ``|y[index]| >= bound`` marks the step in which it happened, and a
-  terminal ``solve_ivp`` event from the sample before it, at the same tolerances,
-  gives its time.  So that nothing overflows after an escape, the right-hand side
-  is zero once ``|y[index]|`` exceeds ``10 bound``: those samples are NaN anyway.
+  Python a step; it has no events, so the escape is searched for between samples:
+  every interval whose end samples come within 80 % of the bound (up to the first
+  sample beyond it) is integrated again from its first sample by ``solve_ivp`` with
+  the terminal event, at the same tolerances, which finds a crossing there and its
+  time.  So that nothing overflows after an escape, the right-hand side is zero
+  once ``|y[index]|`` exceeds ten times the bound (or its start, if larger): those
+  samples are NaN anyway.  A state that goes non-finite ends the run as a failure.
+  The search is sound when the grid has at least five samples per period of the
+  fastest oscillation: a sampled sinusoid's peak is then within
+  ``1 - cos(pi/5) < 20 %`` of a sample.  A peak that aliases between coarser samples
+  can be missed; RK45, which checks every step, does not miss it.
 """
 
 from __future__ import annotations
@@ -215,7 +221,10 @@ def _lsoda_segment(rate: Rate, low: float, high: float, times: np.ndarray, start
     """One segment by ``odeint``; the escape found on the samples, then located."""
     size = len(start)
     if limit is not None:
-        index, ceiling = limit[0], 10.0 * limit[1]
+        index = limit[0]
+        # frozen far past the bound (and past where it started): only samples after
+        # an escape, which are NaN anyway, can see the freeze
+        ceiling = 10.0 * max(limit[1], abs(float(start[index])))
 
         def frozen(t: float, y: np.ndarray) -> Any:
             return [0.0] * size if abs(y[index]) > ceiling else rate(t, y)
@@ -231,21 +240,51 @@ def _lsoda_segment(rate: Rate, low: float, high: float, times: np.ndarray, start
         states, info = odeint(frozen, np.asarray(start, dtype=float), given, rtol=rtol,
                               atol=atol, hmax=0.0 if math.isinf(max_step) else max_step,
                               mxstep=1_000_000, full_output=True, tfirst=True)
-    # output i + 1 holds when the solver reached its time (info["tcur"][i])
-    reached = 1 + int(np.argmin(np.append(info["tcur"] >= given[1:], False)))
+    # output i + 1 holds when the solver reached its time (info["tcur"][i]) with a
+    # finite state (LSODA can report success on a state that went NaN)
+    good = np.append((info["tcur"] >= given[1:]) & np.isfinite(states[1:]).all(axis=1), False)
+    reached = 1 + int(np.argmin(good))
     states = states[:reached]
-    message = "" if reached == given.size else f"odeint (LSODA): {info['message']}"
+    message = ""
+    if reached < given.size:
+        message = (f"odeint (LSODA): {info['message']}" if info["tcur"][reached - 1] <
+                   given[reached] else f"odeint (LSODA): the state is not finite at "
+                   f"t = {given[reached]:.6g}")
     if limit is not None:
-        beyond = np.flatnonzero(np.abs(states[:, limit[0]]) >= limit[1])
-        if beyond.size and beyond[0] > 0:
-            k = int(beyond[0])
-            located = solve_ivp(rate, (given[k - 1], given[k]), states[k - 1], events=events,
-                                rtol=rtol, atol=atol, max_step=max_step)
-            when = (float(located.t_events[0][0]) if located.status == 1 and
-                    located.t_events[0].size else float(given[k]))
+        when, k = _locate_escape(rate, states, given, limit, events, rtol, atol, max_step)
+        if when is not None:
             return _Segment(_on_grid(states[:k], given, times), None, escape_time=when)
     values = _on_grid(states, given, times)
     return _Segment(values, None if message else states[-1], message=message)
+
+
+#: Between two samples within this fraction of the bound, an escape is searched for
+#: by the event: a peak can pass the bound between samples and come back.
+_NEAR = 0.8
+
+
+def _locate_escape(rate: Rate, states: np.ndarray, given: np.ndarray,
+                   limit: tuple[int, float], events: Any, rtol: float, atol: float,
+                   max_step: float) -> tuple[float | None, int]:
+    """The first escape from below in ``states``: its time and the sample after it.
+
+    Each interval whose end samples come within :data:`_NEAR` of the bound, up to the
+    first sample beyond it, is integrated again from its first sample by
+    ``solve_ivp`` with the terminal event; a sample beyond the bound with no event
+    found before it escapes at that sample's time.
+    """
+    index, bound = limit
+    size = np.abs(states[:, index])
+    below = size < bound
+    candidates = np.flatnonzero(below[:-1] & (np.maximum(size[:-1], size[1:]) >= _NEAR * bound))
+    for k in candidates + 1:
+        located = solve_ivp(rate, (given[k - 1], given[k]), states[k - 1], events=events,
+                            rtol=rtol, atol=atol, max_step=max_step)
+        if located.status == 1 and located.t_events[0].size:
+            return float(located.t_events[0][0]), int(k)
+        if not below[k]:
+            return float(given[k]), int(k)
+    return None, 0
 
 
 def _on_grid(states: np.ndarray, given: np.ndarray, times: np.ndarray) -> np.ndarray:
