@@ -22,6 +22,19 @@ FAST = GradeSettings(jobs=2, timeout=90, cell_timeout=8, memory_mb=3072, pdf=Fal
 TOTAL = sum(p.points for p in problems())
 
 
+def private_temp(tmp_path: Path) -> dict[str, str]:
+    """An environment whose temporary folder lies in ``tmp_path``.
+
+    For programs a test kills with SIGKILL (a grader or a cluster worker, to play a
+    crash): nothing can clean up after that signal, so their scratch folders (a staged
+    copy of the package each) go where pytest's own tmp folders are pruned, not into
+    the machine's ``/tmp``.
+    """
+    folder = tmp_path / "tmp"
+    folder.mkdir(exist_ok=True)
+    return {**os.environ, "TMPDIR": str(folder)}
+
+
 def tree_digest(folder: Path) -> str:
     digest = hashlib.sha256()
     for path in sorted(folder.rglob("*")):

@@ -25,7 +25,7 @@ from adaptive_audit.cli import main
 from adaptive_audit.grading.cluster import ALLOWED_FAILURES, parse_scheduler
 from adaptive_audit.grading.grader import GradeSettings, grade_submissions
 from adaptive_audit.grading.roster import Student
-from grading_support import LIBRARY_P3
+from grading_support import LIBRARY_P3, private_temp
 from hostile_corpus import GOOD_P2, notebook
 
 pytest.importorskip("distributed")
@@ -179,7 +179,7 @@ def _busy_workers(nanny_root: int) -> list[int]:
 @pytest.fixture
 def process_cluster(tmp_path):
     file = tmp_path / "scheduler.json"
-    environment = {**os.environ,
+    environment = {**private_temp(tmp_path),
                    "DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": str(ALLOWED_FAILURES)}
     scheduler = subprocess.Popen(
         [sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
@@ -410,7 +410,7 @@ def test_tasks_go_only_to_workers_that_can_sandbox(local_run, tmp_path):
     address = json.loads(file.read_text())["address"]
     workers = [subprocess.Popen(
         [sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
-         "--no-dashboard"], env={**os.environ, **extra}, stdout=subprocess.DEVNULL,
+         "--no-dashboard"], env={**private_temp(tmp_path), **extra}, stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL, start_new_session=True)
         for extra in ({}, {"ADAPTIVE_AUDIT_NO_SANDBOX": "1"})]
     try:

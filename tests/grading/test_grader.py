@@ -17,7 +17,7 @@ from adaptive_audit.cli import main
 from adaptive_audit.exercises import parameters
 from adaptive_audit.grading.grader import GradeSettings, discover, grade_submissions
 from adaptive_audit.grading.roster import variant_parameters
-from grading_support import FAST, ROOT, TOTAL, _expected, rows_of
+from grading_support import FAST, ROOT, TOTAL, _expected, private_temp, rows_of
 from hostile_corpus import GOOD_P2, notebook
 
 # these files read the graded batch of conftest.py (a session fixture, made once per
@@ -116,7 +116,7 @@ def test_killing_a_run_loses_nothing_graded(tmp_path):
     out = tmp_path / "out"
     command = [sys.executable, "-m", "adaptive_audit", "grade", str(subs), "--out", str(out),
                "--jobs", "1", "--no-pdf", "--quiet"]
-    process = subprocess.Popen(command, start_new_session=True)
+    process = subprocess.Popen(command, start_new_session=True, env=private_temp(tmp_path))
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and not list((out / "results").glob("*.json")):
         time.sleep(0.2)
@@ -124,6 +124,8 @@ def test_killing_a_run_loses_nothing_graded(tmp_path):
     process.wait()
     finished = list((out / "results").glob("*.json"))
     assert finished, "no result was written before the kill"
+    # what the killed grader could not clean up is in this test's folder, not in /tmp
+    assert list((tmp_path / "tmp").glob("adaptive-audit-grade-*"))
     for path in finished:
         json.loads(path.read_text())  # whole files only: written atomically
     state = json.loads((out / "run.json").read_text())
