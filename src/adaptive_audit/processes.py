@@ -13,7 +13,7 @@ import contextlib
 import os
 import signal
 import subprocess
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import IO, Any
 
@@ -23,8 +23,7 @@ __all__ = ["run_with_deadline"]
 def run_with_deadline(argv: Sequence[str], *, timeout: float, cwd: str | Path | None = None,
                       env: Mapping[str, str] | None = None,
                       stdout: int | IO[Any] = subprocess.PIPE,
-                      stderr: int | IO[Any] = subprocess.PIPE, text: bool = False,
-                      preexec_fn: Callable[[], None] | None = None
+                      stderr: int | IO[Any] = subprocess.PIPE, text: bool = False
                       ) -> subprocess.CompletedProcess:
     """Run ``argv`` with standard input closed; wait at most ``timeout`` seconds.
 
@@ -35,7 +34,7 @@ def run_with_deadline(argv: Sequence[str], *, timeout: float, cwd: str | Path | 
     """
     process = subprocess.Popen(list(argv), cwd=cwd, env=None if env is None else dict(env),
                                stdin=subprocess.DEVNULL, stdout=stdout, stderr=stderr,
-                               text=text, start_new_session=True, preexec_fn=preexec_fn)
+                               text=text, start_new_session=True)
     try:
         out, err = process.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:

@@ -11,15 +11,11 @@ judges: the answers go back to the grader, which holds the hidden checks.
 from __future__ import annotations
 
 import contextlib
-import ctypes
 import dataclasses
 import fcntl
-import functools
 import json
 import os
-import resource
 import shutil
-import signal
 import subprocess
 import sys
 import tempfile
@@ -61,24 +57,38 @@ def _tail(path: Path) -> str:
     return "no output"
 
 
-def _limit_worker(parent: int) -> None:
-    # the soft limit only: the kernel's own limit (set by confine) may be higher
-    limit = WORKER_MEMORY_MB * 1024 * 1024
-    resource.setrlimit(resource.RLIMIT_AS, (limit, resource.getrlimit(resource.RLIMIT_AS)[1]))
-    # end with the process that started it (a cluster worker killed mid-job leaves no
-    # orphan; bubblewrap's --die-with-parent takes the kernel with it); a parent gone
-    # before the signal was asked for is caught by the parent id
-    if _PRCTL is not None:
-        _PRCTL(_PR_SET_PDEATHSIG, int(signal.SIGKILL))
-    if os.getppid() != parent:
-        os._exit(1)
+#: The worker's launcher, run as ``python -I -S -c _LAUNCHER parent limit argv...``: it
+#: caps its own address space (the soft limit only: the kernel's limit, set by confine,
+#: may be higher), asks for SIGKILL when the thread that started it ends (a cluster
+#: worker killed mid-job leaves no orphan; bubblewrap's --die-with-parent takes the
+#: kernel with it), ends at once if that parent is already gone, and then execs
+#: ``argv``, which inherits all three.  A program of its own, because
+#: ``Popen(preexec_fn=...)`` is unsafe in a process with threads, and the grader starts
+#: its jobs from a pool's threads.  Standard library only, without ``site``: it starts
+#: in milliseconds.
+_LAUNCHER = """
+import os, resource, signal, sys
+parent, limit, argv = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3:]
+hard = resource.getrlimit(resource.RLIMIT_AS)[1]
+if hard != resource.RLIM_INFINITY:
+    limit = min(limit, hard)
+resource.setrlimit(resource.RLIMIT_AS, (limit, hard))
+try:
+    import ctypes
+    ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL))  # PR_SET_PDEATHSIG
+except (ImportError, OSError, AttributeError):
+    pass
+if os.getppid() != parent:
+    os._exit(1)
+os.execv(argv[0], argv)
+"""
 
 
-_PR_SET_PDEATHSIG = 1
-try:  # looked up here, not in the child between fork and exec
-    _PRCTL = ctypes.CDLL(None, use_errno=True).prctl
-except (OSError, AttributeError):
-    _PRCTL = None
+def launcher_command(argv: Sequence[str], memory_mb: int = WORKER_MEMORY_MB) -> list[str]:
+    """``argv`` behind :data:`_LAUNCHER`: a ``memory_mb`` soft address-space limit
+    [MiB], killed with the thread that starts it, never run if this process is gone."""
+    return [sys.executable, "-I", "-S", "-c", _LAUNCHER, str(os.getpid()),
+            str(memory_mb * 1024 * 1024), *argv]
 
 
 @dataclass(frozen=True)
@@ -141,8 +151,8 @@ def run_notebook(raw: bytes, variant: dict[int, dict[str, float]], context: JobC
         with open(job / "worker.log", "wb") as log:
             try:
                 process = run_with_deadline(
-                    argv, timeout=max(seconds, 1.0), cwd=job, env=environment, stdout=log,
-                    stderr=log, preexec_fn=functools.partial(_limit_worker, os.getpid()))
+                    launcher_command(argv), timeout=max(seconds, 1.0), cwd=job, env=environment,
+                    stdout=log, stderr=log)
             except subprocess.TimeoutExpired:
                 return failure("timeout", f"the submission ran longer than "
                                 f"{settings.timeout:g} s in all")
