@@ -93,3 +93,8 @@ time.sleep(120)
     while _alive(worker) and time.monotonic() < deadline:
         time.sleep(0.05)
     assert not _alive(worker), "the worker outlived the grader that started it"
+
+
+def test_a_program_is_found_on_path_and_its_exit_status_comes_back():
+    done = subprocess.run(launcher_command(["sh", "-c", "exit 3"]), timeout=60)
+    assert done.returncode == 3

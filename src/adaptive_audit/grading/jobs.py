@@ -80,7 +80,7 @@ except (ImportError, OSError, AttributeError):
     pass
 if os.getppid() != parent:
     os._exit(1)
-os.execv(argv[0], argv)
+os.execvp(argv[0], argv)  # found on PATH, as Popen would
 """
 
 
