@@ -23,9 +23,11 @@ __all__ = ["run_with_deadline"]
 def run_with_deadline(argv: Sequence[str], *, timeout: float, cwd: str | Path | None = None,
                       env: Mapping[str, str] | None = None,
                       stdout: int | IO[Any] = subprocess.PIPE,
-                      stderr: int | IO[Any] = subprocess.PIPE, text: bool = False
-                      ) -> subprocess.CompletedProcess:
+                      stderr: int | IO[Any] = subprocess.PIPE, text: bool = False,
+                      pass_fds: Sequence[int] = ()) -> subprocess.CompletedProcess:
     """Run ``argv`` with standard input closed; wait at most ``timeout`` seconds.
+
+    ``pass_fds`` are the descriptors it keeps open beyond the standard three.
 
     Raises
     ------
@@ -34,7 +36,8 @@ def run_with_deadline(argv: Sequence[str], *, timeout: float, cwd: str | Path | 
     """
     process = subprocess.Popen(list(argv), cwd=cwd, env=None if env is None else dict(env),
                                stdin=subprocess.DEVNULL, stdout=stdout, stderr=stderr,
-                               text=text, start_new_session=True)
+                               text=text, start_new_session=True,
+                               pass_fds=tuple(pass_fds))
     try:
         out, err = process.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:

@@ -9,12 +9,14 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import nbformat
 import pytest
 
 from adaptive_audit.cli import main
 from adaptive_audit.exercises import parameters
+from adaptive_audit.grading import jobs
 from adaptive_audit.grading.grader import GradeSettings, discover, grade_submissions
 from adaptive_audit.grading.roster import variant_parameters
 from grading_support import FAST, ROOT, TOTAL, _expected, private_temp, rows_of
@@ -108,6 +110,43 @@ def test_rerun_skips_unchanged_and_regrades_changed(batch, tmp_path):
     assert rows_of(copy_out)["dup.ipynb"]["status"] == "duplicate"
 
 
+def _job_processes(tmp_path) -> list[int]:
+    """Running processes whose command line names a job folder under ``tmp_path``."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            line = (entry / "cmdline").read_bytes()
+            state = (entry / "stat").read_text().rsplit(")", 1)[1].split()[0]
+        except (OSError, IndexError):
+            continue
+        if state != "Z" and str(tmp_path / "tmp").encode() in line and b"job-" in line:
+            found.append(int(entry.name))
+    return found
+
+
+def test_a_worker_that_cannot_start_is_the_graders_error_and_is_retried(tmp_path,
+                                                                         monkeypatch):
+    """A job whose worker program cannot be started (here: a missing one) is the
+    grader's failure: the row says why, and the next run grades it again."""
+    subs = tmp_path / "subs"
+    subs.mkdir()
+    (subs / "s.ipynb").write_text(notebook(GOOD_P2))
+    out = tmp_path / "out"
+    original = jobs.launcher_command
+    monkeypatch.setattr(jobs, "launcher_command", lambda argv, **options: original(
+        ["/nonexistent/worker", *argv[1:]], **options))
+    grade_submissions(subs, out, FAST)
+    row = rows_of(out)["s.ipynb"]
+    assert row["status"] == "grader-error", row
+    assert "/nonexistent/worker" in json.dumps(row), row
+    monkeypatch.undo()
+    again = grade_submissions(subs, out, FAST)
+    assert again.skipped == 0
+    assert rows_of(out)["s.ipynb"]["status"] == "graded"
+
+
 def test_killing_a_run_loses_nothing_graded(tmp_path):
     subs = tmp_path / "subs"
     subs.mkdir()
@@ -118,10 +157,18 @@ def test_killing_a_run_loses_nothing_graded(tmp_path):
                "--jobs", "1", "--no-pdf", "--quiet"]
     process = subprocess.Popen(command, start_new_session=True, env=private_temp(tmp_path))
     deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and not list((out / "results").glob("*.json")):
+    # kill it once a result is written and the next job's worker runs (in a session
+    # of its own: only its parent-death signal can end it with the grader)
+    while time.monotonic() < deadline and not (list((out / "results").glob("*.json"))
+                                               and _job_processes(tmp_path)):
         time.sleep(0.2)
+    assert _job_processes(tmp_path), "no job was running when the grader was killed"
     os.killpg(process.pid, signal.SIGKILL)
     process.wait()
+    deadline = time.monotonic() + 10
+    while _job_processes(tmp_path) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not _job_processes(tmp_path), "a job's process outlived the grader"
     finished = list((out / "results").glob("*.json"))
     assert finished, "no result was written before the kill"
     # what the killed grader could not clean up is in this test's folder, not in /tmp

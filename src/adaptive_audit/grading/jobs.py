@@ -57,18 +57,24 @@ def _tail(path: Path) -> str:
     return "no output"
 
 
-#: The worker's launcher, run as ``python -I -S -c _LAUNCHER parent limit argv...``: it
-#: caps its own address space (the soft limit only: the kernel's limit, set by confine,
-#: may be higher), asks for SIGKILL when the thread that started it ends (a cluster
-#: worker killed mid-job leaves no orphan; bubblewrap's --die-with-parent takes the
-#: kernel with it), ends at once if that parent is already gone, and then execs
-#: ``argv``, which inherits all three.  A program of its own, because
-#: ``Popen(preexec_fn=...)`` is unsafe in a process with threads, and the grader starts
-#: its jobs from a pool's threads.  Standard library only, without ``site``: it starts
-#: in milliseconds.
+#: The worker's launcher, run as ``python -I -S -c _LAUNCHER parent limit errors argv...``.
+#: It caps its own address space (the soft limit only, at most the hard one: the
+#: kernel's limit, set by confine, may be higher), asks for SIGKILL when the thread
+#: that started it ends (a cluster worker killed mid-job leaves no orphan;
+#: bubblewrap's --die-with-parent takes the kernel with it), ends at once if that
+#: parent is already gone, puts back the signals Python ignores (as Popen's
+#: ``restore_signals`` does), and execs ``argv``, which inherits the limit and the
+#: death signal.  If the exec fails, it writes why to the pipe ``errors`` (closed by a
+#: successful exec) and exits 127, so the grader raises as Popen would have.
+#:
+#: A program of its own, because ``Popen(preexec_fn=...)`` is unsafe in a process with
+#: threads, and the grader starts its jobs from a pool's threads.  Standard library
+#: only, without ``site``: it starts in about 25 ms.  (Under a C or POSIX locale,
+#: Python's locale coercion adds ``LC_CTYPE=C.UTF-8`` to what ``argv`` inherits.)
 _LAUNCHER = """
 import os, resource, signal, sys
-parent, limit, argv = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3:]
+parent, limit, errors, argv = int(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3]), sys.argv[4:]
+os.set_inheritable(errors, False)
 hard = resource.getrlimit(resource.RLIMIT_AS)[1]
 if hard != resource.RLIM_INFINITY:
     limit = min(limit, hard)
@@ -80,15 +86,56 @@ except (ImportError, OSError, AttributeError):
     pass
 if os.getppid() != parent:
     os._exit(1)
-os.execvp(argv[0], argv)  # found on PATH, as Popen would
+for name in ("SIGPIPE", "SIGXFZ", "SIGXFSZ"):
+    if hasattr(signal, name):
+        signal.signal(getattr(signal, name), signal.SIG_DFL)
+try:
+    os.execvp(argv[0], argv)  # found on PATH, as Popen would
+except OSError as error:
+    os.write(errors, f"{argv[0]}: {error.strerror or error}".encode("utf-8", "replace"))
+    os._exit(127)
 """
 
 
-def launcher_command(argv: Sequence[str], memory_mb: int = WORKER_MEMORY_MB) -> list[str]:
-    """``argv`` behind :data:`_LAUNCHER`: a ``memory_mb`` soft address-space limit
-    [MiB], killed with the thread that starts it, never run if this process is gone."""
+def launcher_command(argv: Sequence[str], *, errors: int,
+                     memory_mb: int = WORKER_MEMORY_MB) -> list[str]:
+    """``argv`` behind :data:`_LAUNCHER`, which reports a failed exec on the fd ``errors``.
+
+    The program gets a ``memory_mb`` soft address-space limit [MiB], is killed with
+    the thread that starts it, and never runs if this process is gone.
+    """
     return [sys.executable, "-I", "-S", "-c", _LAUNCHER, str(os.getpid()),
-            str(memory_mb * 1024 * 1024), *argv]
+            str(memory_mb * 1024 * 1024), str(errors), *argv]
+
+
+def run_launched(argv: Sequence[str], *, timeout: float, memory_mb: int = WORKER_MEMORY_MB,
+                 **options: Any) -> subprocess.CompletedProcess:
+    """Run ``argv`` behind the launcher, with :func:`run_with_deadline`'s deadline.
+
+    ``options`` go to :func:`~adaptive_audit.processes.run_with_deadline`.
+
+    Raises
+    ------
+    OSError
+        If ``argv`` could not be started (a missing program, say): the grader's
+        failure, not the submission's, as when ``Popen`` raises.
+    subprocess.TimeoutExpired
+        When ``timeout`` passed first (the program's process group is killed).
+    """
+    read_end, write_end = os.pipe()
+    try:
+        try:
+            process = run_with_deadline(
+                launcher_command(argv, errors=write_end, memory_mb=memory_mb),
+                timeout=timeout, pass_fds=(write_end,), **options)
+        finally:
+            os.close(write_end)
+        report = os.read(read_end, 4096)
+    finally:
+        os.close(read_end)
+    if report:
+        raise OSError(f"could not start the grading worker: {report.decode('utf-8', 'replace')}")
+    return process
 
 
 @dataclass(frozen=True)
@@ -150,9 +197,8 @@ def run_notebook(raw: bytes, variant: dict[int, dict[str, float]], context: JobC
     try:
         with open(job / "worker.log", "wb") as log:
             try:
-                process = run_with_deadline(
-                    launcher_command(argv), timeout=max(seconds, 1.0), cwd=job, env=environment,
-                    stdout=log, stderr=log)
+                process = run_launched(argv, timeout=max(seconds, 1.0), cwd=job,
+                                       env=environment, stdout=log, stderr=log)
             except subprocess.TimeoutExpired:
                 return failure("timeout", f"the submission ran longer than "
                                 f"{settings.timeout:g} s in all")
