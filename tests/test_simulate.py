@@ -354,6 +354,14 @@ def first_implementation():
         sys.modules[module.__name__] = module
         exec(compile(source, f"{REFERENCE_COMMIT[:7]}:{name}.py", "exec"), module.__dict__)
         modules[name] = module
+    # The basis table is the model, not the machinery under test: x^3 became two products
+    # (session 9; numpy's x**3 is a SIMD pow whose last bit depends on the CPU), and the
+    # reference evaluates today's table, so that what is compared bit for bit is the
+    # integration and sampling.
+    from adaptive_audit.models import BASIS_FUNCTIONS
+
+    assert set(modules["models"].BASIS_FUNCTIONS) == set(BASIS_FUNCTIONS)
+    modules["models"].BASIS_FUNCTIONS.update(BASIS_FUNCTIONS)
     yield modules["simulate"]
     for name in modules:
         sys.modules.pop(f"_first_{name}", None)

@@ -140,17 +140,16 @@ def _stage_rate(p: _LoopParameters, hidden: bool, freeze: bool
     return rate
 
 
-_power = np.power
-
 #: :data:`~adaptive_audit.models.BASIS_FUNCTIONS` on one float, bit for bit what numpy
-#: gives on an array: ``x**3`` goes through numpy's power (its SIMD pow differs from
-#: libm's in the last bit for a few per cent of arguments), and so does ``tanh``;
-#: ``math.sin`` and ``math.cos`` are checked against numpy's in the tests.
+#: gives on an array: ``x^3`` is two products in both (IEEE arithmetic, the same on
+#: every CPU; numpy's ``x**3`` would go through a SIMD ``pow`` that differs from libm's
+#: in the last bit for a few per cent of arguments, and by CPU), ``tanh`` goes through
+#: numpy here too; ``math.sin`` and ``math.cos`` are checked against numpy's in the tests.
 _SCALAR_BASIS: dict[str, Callable[[float], float]] = {
     "1": lambda x: 1.0,
     "x": lambda x: x,
     "x^2": lambda x: x * x,
-    "x^3": lambda x: float(_power(x, 3.0)),  # 3.0: the int 3 costs a type resolution
+    "x^3": lambda x: x * x * x,
     "x|x|": lambda x: x * abs(x),
     "sin(x)": math.sin,
     "cos(x)": math.cos,

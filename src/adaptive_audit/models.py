@@ -36,12 +36,14 @@ __all__ = [
 NOISE_COMPONENTS = 32
 
 # Each basis function takes the math module to use (numpy or sympy) and the state,
-# so that the simulation and the symbolic checks evaluate one definition.
+# so that the simulation and the symbolic checks evaluate one definition.  ``x^3`` is
+# two products, not ``x**3``: numpy's power goes through a SIMD ``pow`` whose last bit
+# depends on the CPU (and costs some 30 products); sympy makes ``x*x*x`` its ``x**3``.
 BASIS_FUNCTIONS: dict[str, Callable[[Any, Any], Any]] = {
     "1": lambda m, x: x * 0 + 1,
     "x": lambda m, x: x,
     "x^2": lambda m, x: x**2,
-    "x^3": lambda m, x: x**3,
+    "x^3": lambda m, x: x * x * x,
     "x|x|": lambda m, x: x * abs(x),
     "sin(x)": lambda m, x: m.sin(x),
     "cos(x)": lambda m, x: m.cos(x),
