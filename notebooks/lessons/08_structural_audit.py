@@ -26,6 +26,8 @@
 # **You need** Sections 4 and 5 (notebooks 02 and 03).
 
 # %%
+import math
+
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -33,6 +35,7 @@ from adaptive_audit import AuditThresholds, Configuration, audit_plant, simulate
 from adaptive_audit.audit import ASSUMPTIONS, Verdict
 from adaptive_audit.claims import claim
 from adaptive_audit.claims import summary as claims_summary
+from adaptive_audit.monitors import calibrate_monitors
 
 thresholds = AuditThresholds()
 audits = {s: audit_plant(Configuration(), s, thresholds=thresholds) for s in ("matched", "hidden")}
@@ -82,8 +85,39 @@ for scenario, audit in audits.items():
 # $k\tau \le 0.1$ of singular perturbation), the RMS of what neither the basis nor a lag
 # explains (the **exogenous-residual** monitor), the estimates' trend in $V$'s metric
 # (**drift**), and a normalised **excitation**. The exogenous-residual and drift
-# thresholds are 1.5 times the largest value over 20 randomized matched plants: a new
-# matched plant flags with probability at most $1/21$.
+# thresholds are 1.5 times the largest value over 20 randomized matched plants. If a
+# new matched plant is drawn from the same ranges, its value and the 20 are
+# exchangeable, so it exceeds the largest of them with probability at most $1/21$
+# (each monitor on its own; either of the two at most $2/21$). The calibration is
+# one call, and the defaults in `AuditThresholds` are its thresholds rounded up to
+# two significant digits:
+
+# %%
+calibration = calibrate_monitors()
+print(f"{calibration.count} matched variants (seed {calibration.seed}), margin "
+      f"{calibration.margin:g}, false-alarm bound 1/(n+1) = {calibration.false_alarm_bound:.4f}")
+for label, values, calibrated, in_use in (
+        ("exogenous residual", calibration.unexplained, calibration.unexplained_threshold,
+         thresholds.unexplained_residual),
+        ("drift", calibration.drift, calibration.drift_threshold, thresholds.drift)):
+    print(f"{label:<19} largest {max(values):.2e} x/s -> calibrated {calibrated:.2e}, "
+          f"in use {in_use:g}")
+print(f"lag monitor in plants without a lag: margin x max |k tau_hat| = "
+      f"{calibration.lag_spread:.3f} (the fast-actuator rule is k tau <= 0.1)")
+
+
+def rounded_up(value: float, digits: int = 2) -> float:
+    unit = 10.0 ** (math.floor(math.log10(value)) - digits + 1)
+    return math.ceil(value / unit) * unit
+
+
+claim("the default thresholds are the calibrated ones rounded up to two significant digits",
+      all(math.isclose(in_use, rounded_up(calibrated))
+          for calibrated, in_use in ((calibration.unexplained_threshold,
+                                      thresholds.unexplained_residual),
+                                     (calibration.drift_threshold, thresholds.drift))))
+claim("the lag monitor's spread without a lag is under half the 0.1 rule",
+      calibration.lag_spread < 0.05, lag_spread=calibration.lag_spread)
 
 # %%
 names = [m.name for m in audits["matched"].monitors]
