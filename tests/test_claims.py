@@ -79,12 +79,29 @@ def _outputs(notebook: nbformat.NotebookNode) -> str:
     return "\n".join(parts)
 
 
+#: A number as an output prints it: decimals, with an exponent or not, never a piece of
+#: a longer number (so 11.53 does not show 1.5).
+_SHOWN_NUMBER = re.compile(r"(?<![\w.])\d+\.\d+(?:e[-+]?\d+)?(?![\w.])", re.I)
+
+
+def _backs(prose: str, shown: str) -> bool:
+    """Whether some number in ``shown`` is ``prose`` to the prose's decimals.
+
+    ``0.0843`` backs "0.084", ``0.0500`` backs "0.05", ``1.10e-02`` backs "0.011";
+    ``11.53`` does not back "1.5", and neither does ``0.0307`` back "0.0308".
+    """
+    decimals = len(prose.split(".")[1])
+    target = float(prose)
+    return any(round(float(text), decimals) == target
+               for text in _SHOWN_NUMBER.findall(shown))
+
+
 @pytest.mark.parametrize("name", CLAIMED)
 def test_every_prose_number_is_backed_by_an_output(name):
     notebook = nbformat.read(ROOT / "lessons" / f"{name}.ipynb", as_version=4)
     shown = _outputs(notebook)
     missing = sorted(n for cell in notebook.cells if cell.cell_type == "markdown"
-                     for n in _prose_numbers(cell.source) if n not in shown)
+                     for n in _prose_numbers(cell.source) if not _backs(n, shown))
     assert not missing, f"{name}: prose numbers no output backs: {missing}"
 
 
@@ -104,4 +121,19 @@ def test_the_prose_number_check_catches_a_hand_typed_number():
     notebook.cells[1].outputs = [nbformat.v4.new_output("stream", text="0.0307\n")]
     shown = _outputs(notebook)
     assert _prose_numbers(notebook.cells[0].source) == {"0.0308"}
-    assert "0.0308" not in shown
+    assert not _backs("0.0308", shown)
+
+
+@pytest.mark.parametrize(("prose", "shown", "backed"), [
+    ("0.084", "eps_bar = 0.0843", True),  # rounded to the prose's decimals
+    ("0.05", "rho = 0.0500", True),
+    ("0.011", "calibrated 1.10e-02", True),
+    ("1.5", "margin 1.5,", True),
+    ("1.5", "error 11.53 and 21.5", False),  # a piece of a longer number is not it
+    ("1.5", "version 1.5.2", False),
+    ("0.36", "k tau = 0.364", True),
+    ("0.36", "k tau = 0.366", False),
+    ("0.0308", "0.0307", False),
+])
+def test_a_prose_number_is_backed_only_by_an_output_that_rounds_to_it(prose, shown, backed):
+    assert _backs(prose, shown) is backed
