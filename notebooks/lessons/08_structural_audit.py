@@ -87,10 +87,12 @@ for scenario, audit in audits.items():
 # (**drift**), and a normalised **excitation**. The exogenous-residual and drift
 # thresholds are 1.5 times the largest value over 20 randomized matched plants. If a
 # new matched plant is drawn from the same ranges, its value and the 20 are
-# exchangeable, so it exceeds the largest of them with probability at most $1/21$
-# (each monitor on its own; either of the two at most $2/21$). The calibration is
-# one call, and the defaults in `AuditThresholds` are its thresholds rounded up to
-# two significant digits:
+# exchangeable, so it exceeds the largest of them with probability at most $1/21$.
+# That probability is over the calibration's draw and the new plant's together: for
+# the one calibration used here (seed 0) the false-alarm rate is itself random, with
+# mean at most $1/21$. It holds for each monitor on its own; either of the two flags
+# with probability at most $2/21$. The calibration is one call, and the defaults in
+# `AuditThresholds` are its thresholds rounded up to two significant digits:
 
 # %%
 calibration = calibrate_monitors()
