@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -106,3 +107,46 @@ def test_bad_ranges_are_refused():
         VariantRanges(theta1=(1.0, 0.5))
     with pytest.raises(ValueError, match="`margin` must be a number >= 1"):
         calibrate_monitors(margin=0.5)
+
+
+def test_a_variant_without_a_finite_reading_stops_the_calibration(monkeypatch):
+    """The 1/(n+1) bound counts every variant: one whose monitor reads NaN (a diverged
+    or unidentifiable run) cannot be dropped silently, as ``nanmax`` would."""
+    from adaptive_audit.monitors import calibration as module
+
+    real = module.identify_plant
+    calls = []
+
+    def second_reads_nan(run):
+        reading = real(run)
+        calls.append(run)
+        return dataclasses.replace(reading, unexplained=math.nan) if len(calls) == 2 else reading
+
+    monkeypatch.setattr(module, "identify_plant", second_reads_nan)
+    with pytest.raises(ValueError, match=r"calibration variant 1 \(.*\) gave no finite monitor "
+                                         r"reading .*narrow `ranges`"):
+        calibrate_monitors(count=3)
+
+
+def test_variants_draw_their_noise_seeds_independently():
+    """Every variant is one independent draw: the noise seed too (not a fixed cycle),
+    from a stream of its own, so the other parameters do not depend on it."""
+    from adaptive_audit.monitors.calibration import _NOISE_SEEDS, sample_variants
+
+    variants = sample_variants(Configuration(), 400, seed=7)
+    seeds = np.array([v.noise_seed for v in variants])
+    counts = np.bincount(seeds, minlength=_NOISE_SEEDS)
+    assert set(seeds) == set(range(_NOISE_SEEDS))
+    # a fixed cycle would give 100 each and seed i at every index = i mod 4
+    assert not np.array_equal(seeds, np.arange(400) % _NOISE_SEEDS)
+    # uniform: each count within 4 standard deviations of 100 (sd = sqrt(400 p (1 - p)))
+    assert np.all(np.abs(counts - 100) < 4 * math.sqrt(400 * 0.25 * 0.75))
+    # the seeds come from a stream of their own: the other parameters are six uniform
+    # draws per variant from the seed's generator, in the ranges' order, as before
+    ranges = VariantRanges()
+    rng = np.random.default_rng(7)
+    names = ("x0", "reference_amplitude", "reference_frequency", "theta1", "theta2",
+             "noise_amplitude")
+    for variant in variants[:50]:
+        expected = {name: rng.uniform(*getattr(ranges, name)) for name in names}
+        assert {name: getattr(variant, name) for name in names} == expected

@@ -175,7 +175,7 @@ def test_screens_and_calibration_are_in_the_report(built):
     assert screens["disturbance"]["named"]["5"] == 20
     reader = pypdf.PdfReader(build.paths["pdf"])
     text = re.sub(r"\s+", " ", " ".join(page.extract_text() for page in reader.pages))
-    for phrase in ("stated false-alarm rate", "Known relative degree", "Recommended change",
+    for phrase in ("stated false-alarm bound", "Known relative degree", "Recommended change",
                    "simulation-only evidence", "git commit", "command line", "platform",
                    "backstepping through the actuator"):
         assert phrase in text, phrase

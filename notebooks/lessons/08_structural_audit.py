@@ -85,14 +85,26 @@ for scenario, audit in audits.items():
 # $k\tau \le 0.1$ of singular perturbation), the RMS of what neither the basis nor a lag
 # explains (the **exogenous-residual** monitor), the estimates' trend in $V$'s metric
 # (**drift**), and a normalised **excitation**. The exogenous-residual and drift
-# thresholds are 1.5 times the largest value over 20 randomized matched plants. If a
-# new matched plant is drawn from the same ranges, its value and the 20 are
-# exchangeable, so it exceeds the largest of them with probability at most $1/21$.
-# That probability is over the calibration's draw and the new plant's together: for
-# the one calibration used here (seed 0) the false-alarm rate is itself random, with
-# mean at most $1/21$. It holds for each monitor on its own; either of the two flags
-# with probability at most $2/21$. The calibration is one call, and the defaults in
-# `AuditThresholds` are its thresholds rounded up to two significant digits:
+# thresholds are 1.5 times the largest value over 20 randomized matched plants. Each
+# of the 20 is an independent draw (the ranges uniformly, and one of four noise
+# realizations at random). A new matched plant drawn the same way and the 20 are then
+# 21 independent draws of one distribution: each is equally likely to be the strict
+# largest, and at most one can be, so the new plant exceeds the largest of the 20 with
+# probability at most $1/21$. Three things limit what this says:
+#
+# * it is a probability over the calibration's draw and the new plant's together. For
+#   the one calibration used here the false-alarm rate is a fixed, unknown number; it
+#   varies from calibration to calibration, and $1/21$ bounds its average, not each
+#   value;
+# * it is for each calibrated monitor on its own (either of the two: at most $2/21$),
+#   and not the audit's rate of wrong verdicts: the lag monitor, the domain and the
+#   actuator limit have rules, not calibrations;
+# * it is a bound: the margin 1.5 only lowers the rate, and it also absorbs the small
+#   differences between how the calibration integrates the plants (in batches) and how
+#   the audit does (one at a time).
+#
+# The calibration is one call, and the defaults in `AuditThresholds` are its
+# thresholds rounded up to two significant digits:
 
 # %%
 calibration = calibrate_monitors()
@@ -102,10 +114,12 @@ for label, values, calibrated, in_use in (
         ("exogenous residual", calibration.unexplained, calibration.unexplained_threshold,
          thresholds.unexplained_residual),
         ("drift", calibration.drift, calibration.drift_threshold, thresholds.drift)):
-    print(f"{label:<19} largest {max(values):.2e} x/s -> calibrated {calibrated:.2e}, "
+    print(f"{label:<19} largest {max(values):.6g} x/s -> {calibration.margin:g} x largest "
+          f"{calibrated:.6g}, "
           f"in use {in_use:g}")
-print(f"lag monitor in plants without a lag: margin x max |k tau_hat| = "
-      f"{calibration.lag_spread:.3f} (the fast-actuator rule is k tau <= 0.1)")
+print(f"lag monitor in plants without a lag: {calibration.margin:g} x max |k tau_hat| = "
+      f"{calibration.lag_spread:.4f} (the fast-actuator rule is k tau <= "
+      f"{thresholds.bandwidth_ratio:g})")
 
 
 def rounded_up(value: float, digits: int = 2) -> float:
@@ -113,13 +127,17 @@ def rounded_up(value: float, digits: int = 2) -> float:
     return math.ceil(value / unit) * unit
 
 
-claim("the default thresholds are the calibrated ones rounded up to two significant digits",
+claim("the two calibrated defaults are the calibrated thresholds rounded up to two "
+      "significant digits",
       all(math.isclose(in_use, rounded_up(calibrated))
           for calibrated, in_use in ((calibration.unexplained_threshold,
                                       thresholds.unexplained_residual),
-                                     (calibration.drift_threshold, thresholds.drift))))
-claim("the lag monitor's spread without a lag is under half the 0.1 rule",
-      calibration.lag_spread < 0.05, lag_spread=calibration.lag_spread)
+                                     (calibration.drift_threshold, thresholds.drift))),
+      unexplained=calibration.unexplained_threshold, drift=calibration.drift_threshold)
+claim("in the 20 plants without a lag, 1.5 x the largest |k tau_hat| is under half the "
+      "fast-actuator rule",
+      calibration.lag_spread < thresholds.bandwidth_ratio / 2,
+      lag=calibration.lag_spread)
 
 # %%
 names = [m.name for m in audits["matched"].monitors]

@@ -46,7 +46,7 @@ class AuditThresholds:
 
     window: float | None = None
     settling_time: float = SETTLING_TIME
-    unexplained_residual: float = 0.012
+    unexplained_residual: float = 0.011
     drift: float = 0.012
     bandwidth_ratio: float = 0.1
     excitation: float = 0.01

@@ -57,7 +57,8 @@ class VariantRanges:
             raise ValueError("the noise range must be >= 0.")
 
 
-#: Noise seeds the variants cycle through (each batch shares one).
+#: Noise realizations a variant's seed is drawn from (uniformly, independently of the
+#: other draws; :func:`run_variants` batches the variants that share one).
 _NOISE_SEEDS = 4
 
 
@@ -73,13 +74,17 @@ def sample_variants(config: Configuration, count: int, seed: int,
         raise ValueError(f"`count` must be a positive integer; got {count!r}.")
     bounds = ranges or VariantRanges()
     rng = np.random.default_rng(seed)
+    # the noise seeds from a stream of their own: every variant is an independent draw
+    # of the same distribution (what the calibration's false-alarm bound needs), and
+    # the other parameters are those the seed gave before the seeds were drawn
+    noise_seeds = np.random.default_rng([seed, 1]).integers(0, _NOISE_SEEDS, count)
     horizon = max(config.final_time, SETTLING_TIME + 2 * math.pi / bounds.reference_frequency[0])
     variants = []
     for index in range(count):
         draw = {name: float(rng.uniform(*getattr(bounds, name)))
                 for name in ("x0", "reference_amplitude", "reference_frequency", "theta1",
                              "theta2", "noise_amplitude")}
-        variants.append(config.replace(final_time=horizon, noise_seed=index % _NOISE_SEEDS,
+        variants.append(config.replace(final_time=horizon, noise_seed=int(noise_seeds[index]),
                                        **draw, **changes))
     return variants
 
@@ -166,10 +171,18 @@ def calibrate_monitors(config: Configuration | None = None, *, count: int = 20,
     each, reads its monitors over its own window, and sets each threshold to
     ``margin`` times the largest value.
 
+    Each variant is an independent draw of one distribution (the ranges, uniformly,
+    and one of :data:`_NOISE_SEEDS` noise realizations), so a new matched plant drawn
+    the same way exceeds the largest of the ``count`` values with probability at most
+    ``1 / (count + 1)``: each of the ``count + 1`` is equally likely to be the strict
+    largest.  That is a probability over the calibration's draw and the new plant's
+    together; it bounds each monitor's false-alarm rate on average over calibrations.
+
     Raises
     ------
     ValueError
-        If ``margin < 1`` or ``count < 1``.
+        If ``margin < 1`` or ``count < 1``, or if a variant gives no finite reading
+        (leaving it out would break the bound).
     """
     if not (isinstance(margin, (int, float)) and math.isfinite(margin) and margin >= 1):
         raise ValueError(f"`margin` must be a number >= 1; got {margin!r}.")
@@ -183,6 +196,14 @@ def calibrate_monitors(config: Configuration | None = None, *, count: int = 20,
     rows = tuple({name: getattr(v, name) for name in
                   ("x0", "reference_amplitude", "reference_frequency", "theta1", "theta2",
                    "noise_amplitude")} for v in variants)
+    for index, values in enumerate(zip(unexplained, drifts, lag)):
+        # a missing value cannot be left out: 1/(n+1) counts every variant, and the
+        # audit flags a non-finite reading
+        if not all(math.isfinite(v) for v in values):
+            raise ValueError(
+                f"calibration variant {index} ({rows[index]}) gave no finite monitor "
+                f"reading (unexplained, drift, k tau_hat = {values}); narrow `ranges` to "
+                f"plants the controller tracks.")
     return MonitorCalibration(
         count, seed, float(margin), ranges or VariantRanges(), unexplained, tuple(drifts),
         lag, margin * float(np.nanmax(unexplained)), margin * float(np.nanmax(drifts)),
