@@ -150,3 +150,32 @@ def test_variants_draw_their_noise_seeds_independently():
     for variant in variants[:50]:
         expected = {name: rng.uniform(*getattr(ranges, name)) for name in names}
         assert {name: getattr(variant, name) for name in names} == expected
+
+
+def test_a_variants_run_does_not_depend_on_the_others():
+    """Each value of a calibration depends on its own draw only (independent draws):
+    a variant run beside another with the same noise seed is the variant run alone."""
+    from adaptive_audit.monitors.calibration import run_variants, sample_variants
+
+    first, second = sample_variants(Configuration(final_time=8.0), 2, seed=3)
+    second = second.replace(noise_seed=first.noise_seed)  # a batch-mate, if batched
+    (alone,) = run_variants([first], "matched", final_time=8.0)
+    together = run_variants([first, second], "matched", final_time=8.0)[0]
+    for name in ("x", "z", "theta_hat"):
+        np.testing.assert_array_equal(getattr(alone, name), getattr(together, name))
+
+
+def test_a_calibration_value_is_what_the_audit_reads_for_that_plant():
+    """The calibration reads each variant as ``audit_plant`` does (same horizon, grid
+    and integrator), so its values are the ones a new plant is compared with."""
+    from adaptive_audit import audit_plant
+    from adaptive_audit.monitors.calibration import sample_variants
+
+    calibration = calibrate_monitors(count=3)
+    base = Configuration().replace(disturbance_amplitude=0.0)
+    for index, variant in enumerate(sample_variants(base, 3, seed=0)):
+        audit = audit_plant(variant.replace(final_time=base.final_time), "matched")
+        read = {m.name: m.value for m in audit.monitors}
+        assert read["exogenous residual"] == calibration.unexplained[index]
+        assert read["estimate drift"] == calibration.drift[index]
+        assert read["input-channel lag"] == calibration.lag_ratio[index]

@@ -99,9 +99,11 @@ for scenario, audit in audits.items():
 # * it is for each calibrated monitor on its own (either of the two: at most $2/21$),
 #   and not the audit's rate of wrong verdicts: the lag monitor, the domain and the
 #   actuator limit have rules, not calibrations;
-# * it is a bound: the margin 1.5 only lowers the rate, and it also absorbs the small
-#   differences between how the calibration integrates the plants (in batches) and how
-#   the audit does (one at a time).
+# * it is a bound, and the margin 1.5 only lowers the rate further.
+#
+# Each calibration value is what `audit_plant` reads for that plant (the same horizon,
+# grid and integrator; a test checks it to the last bit), so a new plant is compared
+# with values computed the way its own is.
 #
 # The calibration is one call, and the defaults in `AuditThresholds` are its
 # thresholds rounded up to two significant digits:

@@ -58,7 +58,7 @@ class VariantRanges:
 
 
 #: Noise realizations a variant's seed is drawn from (uniformly, independently of the
-#: other draws; :func:`run_variants` batches the variants that share one).
+#: other draws).
 _NOISE_SEEDS = 4
 
 
@@ -67,8 +67,8 @@ def sample_variants(config: Configuration, count: int, seed: int,
                     **changes: float) -> list[Configuration]:
     """Draw ``count`` randomized variants of ``config`` (with ``changes`` applied).
 
-    Each variant's horizon is long enough for its own monitor window; the
-    variants share the longest, and :func:`truncate` cuts each back to its own.
+    Each variant's ``final_time`` is the longest horizon any of them needs;
+    :func:`run_variants` runs each over its own (:func:`audit_horizon`).
     """
     if not (isinstance(count, int) and count >= 1):
         raise ValueError(f"`count` must be a positive integer; got {count!r}.")
@@ -93,7 +93,9 @@ def sample_variants(config: Configuration, count: int, seed: int,
 def truncate(run: Trajectory, end: float) -> Trajectory:
     """Return ``run`` cut at the first sample at or after ``end`` [s].
 
-    The result is what a run that stopped there would be: the loop is causal.
+    The loop is causal, so these are the states a run that stopped there would have
+    reached, sampled on this run's grid (``linspace(0, final_time, N)``: a shorter
+    run's samples lie at slightly different times).
     """
     if end >= run.time[-1] - 1e-12:
         return run
@@ -108,22 +110,24 @@ def truncate(run: Trajectory, end: float) -> Trajectory:
 
 def run_variants(variants: Sequence[Configuration], scenario: Scenario | str,
                  final_time: float = 20.0) -> list[Trajectory]:
-    """Simulate variants (batched by noise seed), each cut to its own audit horizon.
+    """Simulate each variant on its own, over its own audit horizon.
 
     A variant's horizon is ``final_time``, or longer when its reference period
-    needs it (:func:`audit_horizon`).
+    needs it (:func:`audit_horizon`).  Each runs alone (a batch of one, the
+    plain-float path, which is :func:`~adaptive_audit.simulate.simulate` to the
+    last bit) over exactly that horizon, so a variant's monitor values are those
+    :func:`~adaptive_audit.audit.audit_plant` reads for the same plant.  (A shared
+    batch would make a variant's steps depend on its batch-mates, and a longer run
+    cut back would sample another grid; the calibration's false-alarm bound needs
+    every value to depend on its own draw only, read as the audit reads it.)
     """
     scenario = Scenario.parse(scenario)
-    runs: list[Trajectory | None] = [None] * len(variants)
-    groups: dict[int, list[int]] = {}
-    for index, variant in enumerate(variants):
-        groups.setdefault(variant.noise_seed, []).append(index)
-    for members in groups.values():
-        for index, run in zip(members, simulate_batch([variants[i] for i in members],
-                                                      scenario)):
-            own = audit_horizon(variants[index].replace(final_time=final_time))
-            runs[index] = truncate(run, own)
-    return [run for run in runs if run is not None]
+    runs = []
+    for variant in variants:
+        own = variant.replace(final_time=audit_horizon(variant.replace(final_time=final_time)))
+        (run,) = simulate_batch([own], scenario)
+        runs.append(run)
+    return runs
 
 
 @dataclass(frozen=True)
