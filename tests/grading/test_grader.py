@@ -19,7 +19,7 @@ from adaptive_audit.exercises import parameters
 from adaptive_audit.grading import jobs
 from adaptive_audit.grading.grader import GradeSettings, discover, grade_submissions
 from adaptive_audit.grading.roster import variant_parameters
-from grading_support import FAST, ROOT, TOTAL, _expected, private_temp, rows_of
+from grading_support import FAST, ROOT, TOTAL, _expected, private_temp, process_alive, rows_of
 from hostile_corpus import GOOD_P2, notebook
 
 # these files read the graded batch of conftest.py (a session fixture, made once per
@@ -118,10 +118,10 @@ def _job_processes(tmp_path) -> list[int]:
             continue
         try:
             line = (entry / "cmdline").read_bytes()
-            state = (entry / "stat").read_text().rsplit(")", 1)[1].split()[0]
-        except (OSError, IndexError):
+        except OSError:
             continue
-        if state != "Z" and str(tmp_path / "tmp").encode() in line and b"job-" in line:
+        if str(tmp_path / "tmp").encode() in line and b"job-" in line and \
+                process_alive(int(entry.name)):
             found.append(int(entry.name))
     return found
 

@@ -20,6 +20,7 @@ from pathlib import Path
 import pytest
 
 from adaptive_audit.grading.jobs import WORKER_MEMORY_MB, launcher_command, run_launched
+from grading_support import process_alive
 
 #: What a launched Python reports of itself: its address-space limits and the
 #: parent-death signal it was given (PR_GET_PDEATHSIG = 2).
@@ -31,15 +32,6 @@ print(json.dumps({"as": resource.getrlimit(resource.RLIMIT_AS), "pdeathsig": sig
 """
 
 MIB = 1024 * 1024
-
-
-def _alive(pid: int) -> bool:
-    """Whether ``pid`` runs (a zombie, dead but not yet reaped, counts as gone)."""
-    try:
-        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-    except (OSError, IndexError):
-        return False
-    return state != "Z"
 
 
 def _report(memory_mb: int = WORKER_MEMORY_MB) -> dict:
@@ -140,15 +132,15 @@ time.sleep(120)
         while time.monotonic() < deadline and \
                 Path(f"/proc/{worker}/cmdline").read_bytes().split(b"\0")[0] != b"/bin/sleep":
             time.sleep(0.05)  # until the launcher has exec'd the program
-        assert _alive(worker)
+        assert process_alive(worker)
         process.kill()
         process.wait()
         deadline = time.monotonic() + 10
-        while _alive(worker) and time.monotonic() < deadline:
+        while process_alive(worker) and time.monotonic() < deadline:
             time.sleep(0.05)
-        assert not _alive(worker), "the worker outlived the grader that started it"
+        assert not process_alive(worker), "the worker outlived the grader that started it"
     finally:
         process.kill()
         process.wait()
-        if worker is not None and _alive(worker):
+        if worker is not None and process_alive(worker):
             os.kill(worker, signal.SIGKILL)

@@ -2,10 +2,10 @@
 
 The exogenous-residual and drift thresholds are calibrated on randomized *matched*
 plants (:func:`calibrate_monitors`): the largest value over ``n`` variants times a
-margin.  For exchangeable variants, a new matched plant exceeds the largest of ``n``
-values with probability at most ``1/(n + 1)``; the margin makes it smaller.  That
-is the stated false-alarm rate.  The same variants (:func:`sample_variants`,
-:func:`run_variants`) feed the audit's screens of unseen plants.
+margin.  The variants are independent draws, so a new matched plant drawn the same
+way exceeds the largest of ``n`` values with probability at most ``1/(n + 1)``; the
+margin only lowers it.  That is the stated false-alarm bound.  The same variants
+(:func:`sample_variants`, :func:`run_variants`) feed the audit's screens of unseen plants.
 """
 
 from __future__ import annotations
@@ -18,7 +18,6 @@ import numpy as np
 
 from adaptive_audit.configuration import Configuration, Scenario
 from adaptive_audit.monitors.identification import (
-    SETTLING_TIME,
     audit_horizon,
     estimate_drift,
     identify_plant,
@@ -67,8 +66,8 @@ def sample_variants(config: Configuration, count: int, seed: int,
                     **changes: float) -> list[Configuration]:
     """Draw ``count`` randomized variants of ``config`` (with ``changes`` applied).
 
-    Each variant's ``final_time`` is the longest horizon any of them needs;
-    :func:`run_variants` runs each over its own (:func:`audit_horizon`).
+    Each keeps ``config``'s ``final_time``; :func:`run_variants` runs it over its own
+    audit horizon (:func:`audit_horizon`: longer where its reference period needs it).
     """
     if not (isinstance(count, int) and count >= 1):
         raise ValueError(f"`count` must be a positive integer; got {count!r}.")
@@ -78,14 +77,12 @@ def sample_variants(config: Configuration, count: int, seed: int,
     # of the same distribution (what the calibration's false-alarm bound needs), and
     # the other parameters are those the seed gave before the seeds were drawn
     noise_seeds = np.random.default_rng([seed, 1]).integers(0, _NOISE_SEEDS, count)
-    horizon = max(config.final_time, SETTLING_TIME + 2 * math.pi / bounds.reference_frequency[0])
     variants = []
     for index in range(count):
         draw = {name: float(rng.uniform(*getattr(bounds, name)))
                 for name in ("x0", "reference_amplitude", "reference_frequency", "theta1",
                              "theta2", "noise_amplitude")}
-        variants.append(config.replace(final_time=horizon, noise_seed=int(noise_seeds[index]),
-                                       **draw, **changes))
+        variants.append(config.replace(noise_seed=int(noise_seeds[index]), **draw, **changes))
     return variants
 
 

@@ -80,9 +80,9 @@ class ReportSettings:
         a tuple of name prefixes only those.
     variants : int
         Randomized matched plants the monitors' thresholds are calibrated on, and
-        randomized plants in each of the four screens (``[report] variants``).  A
-        calibrated monitor's false-alarm probability on a new matched plant is at
-        most ``1 / (variants + 1)``.
+        randomized plants in each of the four screens (``[report] variants``).  A new
+        matched plant drawn the same way exceeds a calibrated threshold with
+        probability at most ``1 / (variants + 1)`` (averaged over calibrations).
     """
 
     configuration: Configuration = field(default_factory=Configuration)
