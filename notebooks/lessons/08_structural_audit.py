@@ -35,7 +35,7 @@ from adaptive_audit import AuditThresholds, Configuration, audit_plant, simulate
 from adaptive_audit.audit import ASSUMPTIONS, Verdict
 from adaptive_audit.claims import claim
 from adaptive_audit.claims import summary as claims_summary
-from adaptive_audit.monitors import calibrate_monitors
+from adaptive_audit.monitors import calibrate_monitors, sample_variants
 
 thresholds = AuditThresholds()
 audits = {s: audit_plant(Configuration(), s, thresholds=thresholds) for s in ("matched", "hidden")}
@@ -102,8 +102,8 @@ for scenario, audit in audits.items():
 # * it is a bound, and the margin 1.5 only lowers the rate further.
 #
 # Each calibration value is what `audit_plant` reads for that plant (the same horizon,
-# grid and integrator; a test checks it to the last bit), so a new plant is compared
-# with values computed the way its own is.
+# grid and integrator; the last claim below checks it for the first plant), so a new
+# plant is compared with values computed the way its own is.
 #
 # The calibration is one call, and the defaults in `AuditThresholds` are its
 # thresholds rounded up to two significant digits:
@@ -140,6 +140,13 @@ claim("in the 20 plants without a lag, 1.5 x the largest |k tau_hat| is under ha
       "fast-actuator rule",
       calibration.lag_spread < thresholds.bandwidth_ratio / 2,
       lag=calibration.lag_spread)
+# the first calibration plant, audited as any plant is
+first = sample_variants(Configuration().replace(disturbance_amplitude=0.0),
+                        calibration.count, calibration.seed)[0]
+read = {m.name: m.value for m in audit_plant(first, "matched").monitors}
+claim("a calibration value is what audit_plant reads for that plant, to the last bit",
+      (read["exogenous residual"], read["estimate drift"])
+      == (calibration.unexplained[0], calibration.drift[0]))
 
 # %%
 names = [m.name for m in audits["matched"].monitors]
