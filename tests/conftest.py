@@ -57,11 +57,12 @@ def pytest_terminal_summary(terminalreporter) -> None:
         terminalreporter.write_line(table)
 
 
-#: Test files that take longest (seconds on the 2-core machine, session 8), run first so
+#: Test files that take longest (seconds on the 2-core machine), run first so
 #: that the short ones fill in at the end: ``make test`` passes --no-loadscope-reorder,
 #: and xdist then hands out groups in this order.  A stale list costs time, not results.
 LONGEST_FIRST = (
     "tests/grading/test_security.py",  # two batches of the hostile corpus, 120-150 each
+    "tests/test_portable_outputs.py",  # every notebook once more: 250
     "tests/grading/test_cluster.py",  # 160
     "tests/grading/test_feedback.py",  # with test_grader and test_sandbox: 110
     "tests/grading/test_grader.py",

@@ -92,20 +92,46 @@ def closed_ancestor(path: Path) -> Path | None:
     return None
 
 
+def _nobody_reads() -> list[Path]:
+    """What ``nobody`` must read to run this suite's Python: the interpreter's install,
+    the environment, and the folders the project's editable installs point into."""
+    import importlib.util
+
+    paths = {Path(sys.base_prefix).resolve(), Path(sys.prefix).resolve()}
+    for package in ("adaptive_audit", "adaptive_audit_instructor"):
+        spec = importlib.util.find_spec(package)
+        if spec is not None and spec.origin:
+            paths.add(Path(spec.origin).resolve().parent.parent)
+    # a folder inside another one is shown with it
+    return sorted(p for p in paths if not any(p != q and p.is_relative_to(q) for q in paths))
+
+
 def as_nobody(command: list[str]) -> list[str]:
-    """``command`` run as ``nobody`` (by root), with this interpreter reachable."""
+    """``command`` run as ``nobody`` (by root), with this interpreter reachable.
+
+    Where the interpreter, the environment or the project lie below a folder that only
+    root may enter (``/root/.pyenv``, a checkout in a private home), ``nobody`` is shown,
+    in a mount namespace of its own, an empty folder there with just those paths bound
+    read-only into it, so the tests do not depend on where the checkout lies."""
     command = ["setpriv", f"--reuid={NOBODY}", f"--regid={NOBODY}", "--clear-groups",
                "--inh-caps=-all", "--bounding-set=-all", "--", *command]
-    closed = closed_ancestor(Path(sys.base_prefix).resolve())
-    if closed is not None:
-        # the interpreter lives below a folder only root may enter (/root/.pyenv):
-        # show the unprivileged user that folder's interpreter, and nothing else
-        base = Path(sys.base_prefix).resolve()
-        folders = [f for f in reversed(base.parents) if f.is_relative_to(closed)]
-        command = ["bwrap", "--dev-bind", "/", "/", "--tmpfs", str(closed),
-                   *[a for f in folders[1:] for a in ("--perms", "0755", "--dir", str(f))],
-                   "--ro-bind", str(base), str(base), "--", *command]
-    return command
+    closed: dict[Path, list[Path]] = {}
+    for path in _nobody_reads():
+        top = closed_ancestor(path)
+        if top is not None:
+            closed.setdefault(top, []).append(path)
+    if not closed:
+        return command
+    mounts: list[str] = []
+    for top, paths in closed.items():
+        mounts += ["--tmpfs", str(top)]
+        folders = sorted({f for p in paths for f in p.parents
+                          if f.is_relative_to(top) and f != top})
+        for folder in folders:
+            mounts += ["--perms", "0755", "--dir", str(folder)]
+        for path in paths:
+            mounts += ["--ro-bind", str(path), str(path)]
+    return ["bwrap", "--dev-bind", "/", "/", *mounts, "--", *command]
 
 
 #: Problem 3 answered with a backstepping law that asks the library for a number (the

@@ -8,7 +8,7 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from adaptive_audit.claims import ClaimError, claim, ledger, reset, summary
+from adaptive_audit.claims import Claim, ClaimError, claim, ledger, reset, summary
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -22,12 +22,25 @@ CLAIMED = ("01_parametric_vs_structural", "02_exact_lyapunov_cancellation",
 
 def test_a_claim_that_holds_is_printed_with_its_values(capsys):
     reset()
-    made = claim("the hidden plant tracks worse", 0.045 > 0.039, hidden=0.045067,
-                 matched=0.038922)
+    assert claim("the hidden plant tracks worse", 0.045 > 0.039, hidden=0.045067,
+                 matched=0.038922) is None
     assert "claim holds: the hidden plant tracks worse  [hidden = 0.04507, matched = 0.03892]" \
         in capsys.readouterr().out
-    assert ledger() == (made,)
+    assert ledger() == (Claim("the hidden plant tracks worse",
+                              {"hidden": 0.045067, "matched": 0.038922}),)
     assert summary() == "1 claim(s) in this notebook, all holding"
+
+
+def test_a_claim_prints_every_value_to_four_digits_whatever_its_container(capsys):
+    """Tuples, lists, numpy arrays and numpy scalars alike: no full-precision repr (whose
+    last digits depend on the CPU) reaches a stored output."""
+    import numpy as np
+
+    reset()
+    claim("theta is recovered", True, theta=(np.float64(0.7999999935567127), -0.40000000499),
+          grid=np.array([0.123456789, 2.0]), rms=np.float64(0.0389221438), count=3)
+    assert capsys.readouterr().out == ("claim holds: theta is recovered  [theta = (0.8, -0.4), "
+                                       "grid = (0.1235, 2), rms = 0.03892, count = 3]\n")
 
 
 def test_a_false_claim_raises_with_the_statement_and_values():

@@ -34,6 +34,7 @@ import numpy as np
 from adaptive_audit import Configuration, audit_plant, rms_tracking_error, simulate
 from adaptive_audit.claims import claim
 from adaptive_audit.claims import summary as claims_summary
+from adaptive_audit.formatting import rounded
 from adaptive_audit.report.flowcharts import AUDIT_SEQUENCE, HIDDEN_ASSUMPTIONS, draw_flowchart
 from adaptive_audit.models import fit_in_basis
 
@@ -56,7 +57,8 @@ fits = {}
 for name, function in candidates.items():
     fit = fits[name] = fit_in_basis(function, ("x", "x^3"), (-1.0, 1.0))
     theta = ", ".join(f"{c:+.3f}" for c in fit.coefficients)
-    print(f"{name:<36} {theta:>18} {fit.sup_residual:>13.2e} {fit.rms_residual:>13.2e}")
+    sup, rms = (rounded(r, ".2e", floor=1e-12) for r in (fit.sup_residual, fit.rms_residual))
+    print(f"{name:<36} {theta:>18} {sup:>13} {rms:>13}")
 lesson, even, odd_abs, odd_tanh = fits.values()
 claim("the lesson's plant is represented exactly (residual below 1e-9)",
       lesson.sup_residual < 1e-9)

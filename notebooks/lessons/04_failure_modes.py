@@ -29,6 +29,7 @@
 import matplotlib.pyplot as plt
 import numpy as np
 
+from adaptive_audit.formatting import rounded
 from adaptive_audit.plants.approximation import GaussianNetwork, simulate_rbf_control
 from adaptive_audit.plants.backstepping import compare_relative_degree, simulate_strict_feedback
 from adaptive_audit.plants.failure_models import simulate_input_direction, simulate_zero_dynamics
@@ -59,7 +60,7 @@ defect, aware_defect = row.identity_defect, row.aware_identity_defect
 print(f"degree-one design: RMS {row.nominal_rms:.4f}, Lyapunov identity off by "
       f"{defect:+.4f}")
 print(f"actuator-aware backstepping: RMS {row.aware_rms:.4f}, identity off by "
-      f"{aware_defect:+.1e}")
+      f"{rounded(aware_defect, '+.1e', floor=1e-10)}")
 assert abs(aware_defect) < 1e-8 < abs(defect)
 
 
@@ -116,7 +117,8 @@ assert naive.diverged and not stepped.diverged
 hidden_state = simulate_zero_dynamics(0.5)
 redesigned = simulate_zero_dynamics(0.5, beta=1.5)
 finite = np.isfinite(hidden_state.y)
-print(f"track y: max |y - r| = {np.max(np.abs((hidden_state.y - hidden_state.reference)[finite])):.1e}"
+tracking_gap = np.max(np.abs((hidden_state.y - hidden_state.reference)[finite]))
+print(f"track y: max |y - r| = {rounded(tracking_gap, '.1e', floor=1e-10)}"
       f", while |eta| reaches {np.nanmax(np.abs(hidden_state.eta)):.0f} by "
       f"t = {hidden_state.divergence_time:.1f} s")
 print(f"track w = y + 1.5 eta: max |eta| = {np.max(np.abs(redesigned.eta)):.2f}, "

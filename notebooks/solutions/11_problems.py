@@ -269,6 +269,7 @@ z1_tail = np.max(np.abs(stepped.y[0][tail] - 0.5 * np.sin(0.5 * stepped.t[tail])
 escape = naive_escape_time(p3["theta"], p3["x1_0"])
 print(f"naive: escapes at t = {escape:.3f} s; backstepping: runs the whole 20 s, max |z1| "
       f"over the last 5 s = {z1_tail:.4f}")
+from adaptive_audit.formatting import rounded
 from adaptive_audit.plants.backstepping import simulate_strict_feedback
 
 # the library's runs agree with these functions: the same escape, the same x1(t)
@@ -278,7 +279,7 @@ library_stepped = simulate_strict_feedback("backstepping", theta=p3["theta"],
 gap = np.max(np.abs(np.interp(stepped.t, library_stepped.time, library_stepped.x1)
                     - stepped.y[0]))
 print(f"the library: escape at {library_naive.divergence_time:.3f} s; largest gap in "
-      f"x1(t) under backstepping {gap:.1e}")
+      f"x1(t) under backstepping {rounded(gap, '.1e', floor=1e-12)}")
 assert math.isfinite(escape) and stepped.status == 0 and not library_stepped.diverged
 assert abs(library_naive.divergence_time - escape) < 0.02 and gap < 1e-5
 

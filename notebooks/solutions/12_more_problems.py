@@ -185,7 +185,7 @@ check(9, globals())
 for name, audit in audits.items():
     print(f"--- {name}: {audit.verdict}")
     for m in audit.monitors:
-        print(f"    {m.name}: {m.value:.4g} (threshold {m.threshold:g}, "
+        print(f"    {m.name}: {m.shown('.4g')} (threshold {m.threshold:g}, "
               f"{'flagged' if m.flagged else 'quiet'})")
 print(f"k tau = {k_tau:.3g}")
 assert justified_matched

@@ -44,16 +44,23 @@ _LEDGER: list[Claim] = []
 
 
 def _format(value: Any) -> str:
+    """Four significant digits, element by element: a float's last bits depend on the
+    CPU's SIMD and BLAS kernels, so a printed claim never shows them."""
     if isinstance(value, (bool, int, str)):
         return str(value)
+    if isinstance(value, (tuple, list)) or getattr(value, "ndim", 0) > 0:
+        return "(" + ", ".join(_format(v) for v in value) + ")"
     try:
         return f"{float(value):.4g}"
     except (TypeError, ValueError):
         return str(value)
 
 
-def claim(statement: str, holds: Any, **values: Any) -> Claim:
+def claim(statement: str, holds: Any, **values: Any) -> None:
     """Check ``statement``: print it with ``values`` if ``holds`` is true, else raise.
+
+    Nothing is returned, so that a claim ending a notebook cell adds no result to the
+    cell's outputs beside the printed line (:func:`ledger` keeps what was claimed).
 
     Parameters
     ----------
@@ -74,7 +81,6 @@ def claim(statement: str, holds: Any, **values: Any) -> Claim:
         raise ClaimError(f"claim does not hold: {made}")
     _LEDGER.append(made)
     print(f"claim holds: {made}")
-    return made
 
 
 def ledger() -> tuple[Claim, ...]:

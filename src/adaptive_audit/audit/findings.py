@@ -14,11 +14,19 @@ from dataclasses import dataclass, field
 from adaptive_audit.audit.budget import LyapunovBudget
 from adaptive_audit.audit.thresholds import AuditThresholds
 from adaptive_audit.configuration import Configuration, Scenario
+from adaptive_audit.formatting import rounded
 from adaptive_audit.monitors import PlantIdentification
 from adaptive_audit.simulate import Trajectory
 
 __all__ = ["QUESTIONS", "ASSUMPTIONS", "Verdict", "MonitorReading", "AuditAnswer",
-           "StructuralAudit"]
+           "StructuralAudit", "ROUNDING", "RESOLVED"]
+
+#: Below these an audit's figure is zero up to rounding (an exact cancellation's
+#: remainder) or up to the integration's error (a monitor reading on a plant without its
+#: effect, the Lyapunov budget's defect): its digits would describe the machine, not the
+#: plant, so the answers print the bound instead; the evidence keeps the value.
+ROUNDING = 1e-12
+RESOLVED = 1e-6
 
 #: The seven questions of Section 10, in the lesson's order.
 QUESTIONS = (
@@ -69,6 +77,11 @@ class MonitorReading:
     meaning: str
     units: str = ""
     online: bool = True
+
+    def shown(self, spec: str = ".3g") -> str:
+        """The value in the format ``spec``, or ``0 (to 1e-06)`` below what
+        the monitors resolve (:data:`RESOLVED`)."""
+        return rounded(self.value, spec, floor=RESOLVED)
 
 
 @dataclass(frozen=True)

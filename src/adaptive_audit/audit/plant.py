@@ -14,6 +14,8 @@ import numpy as np
 from adaptive_audit.audit.budget import lyapunov_budget
 from adaptive_audit.audit.findings import (
     QUESTIONS,
+    RESOLVED,
+    ROUNDING,
     AuditAnswer,
     MonitorReading,
     StructuralAudit,
@@ -21,6 +23,7 @@ from adaptive_audit.audit.findings import (
 )
 from adaptive_audit.audit.thresholds import AuditThresholds
 from adaptive_audit.configuration import Configuration, Scenario
+from adaptive_audit.formatting import rounded
 from adaptive_audit.metrics import residual_bound, steady_state_error, ultimate_bound_radius
 from adaptive_audit.models import regressor
 from adaptive_audit.monitors import (
@@ -189,8 +192,9 @@ def audit_plant(config: Configuration | None = None,
                     f"V(T) - V(0) = {budget.change:.3g}: dissipation -{budget.dissipation:.3g}, "
                     f"the residual's work int e Delta = {budget.residual_work:.3g}, the noise's "
                     f"{budget.noise_work:.3g}, what the law adds beyond the cancellation "
-                    f"{budget.modification_work:.3g}; the two sides agree to "
-                    f"{100 * budget.defect:.2g}% of V(0).",
+                    f"{rounded(budget.modification_work, '.3g', floor=ROUNDING)}; the two sides "
+                    f"differ by {rounded(100 * budget.defect, '.2g', floor=100 * RESOLVED)} % "
+                    "of V(0).",
                     {"identity_defect": budget.defect, "residual_work": budget.residual_work,
                      "modification_work": budget.modification_work,
                      "noise_work": budget.noise_work}),
@@ -201,8 +205,9 @@ def audit_plant(config: Configuration | None = None,
                        "which the controller sees but Delta does not hold)"
                        if cfg.noise_amplitude else "")
                     + f". Online over {window_text}: an input-channel lag k tau_hat = "
-                    f"{ident.lag_ratio:.2g} and an exogenous residual of RMS "
-                    f"{ident.unexplained:.3g}. Simulation only: sup |Delta| = {whole:.3g} over "
+                    f"{rounded(ident.lag_ratio, '.2g', floor=RESOLVED)} and an exogenous residual "
+                    f"of RMS {rounded(ident.unexplained, '.3g', floor=RESOLVED)}. Simulation "
+                    f"only: sup |Delta| = {whole:.3g} over "
                     f"the run, {steady:.3g} in the window.",
                     {"residual_sup": whole, "residual_sup_window": steady,
                      "lag_ratio": ident.lag_ratio, "unexplained": ident.unexplained}),
@@ -226,7 +231,8 @@ def audit_plant(config: Configuration | None = None,
                      if active else "No robust modification is active.")
                     + f" Peak |u_c| = {peak_command:.3g} against an actuator limit of "
                     f"{limits.actuator_limit:g}."
-                    + f" Online k tau_hat = {ident.lag_ratio:.2g} against the fast-actuator "
+                    + f" Online k tau_hat = {rounded(ident.lag_ratio, '.2g', floor=RESOLVED)} "
+                    "against the fast-actuator "
                     f"rule k tau <= {limits.bandwidth_ratio:g}"
                     + (f" (true k tau = {ratio:.2g}, simulation only)." if hidden else ".")
                     + (f" Sensor noise RMS {cfg.noise_amplitude:g} reaches u_c multiplied by k."
@@ -238,7 +244,7 @@ def audit_plant(config: Configuration | None = None,
                      "tau_identified": ident.lag}),
         AuditAnswer(7, QUESTIONS[6],
                     f"Online over {window_text}: "
-                    + "; ".join(f"{m.name} {m.value:.3g} (threshold {m.threshold:.2g}: "
+                    + "; ".join(f"{m.name} {m.shown()} (threshold {m.threshold:.2g}: "
                                 + ("flagged" if m.flagged else "quiet") + ")"
                                 for m in monitors) + ".",
                     {m.name: m.value for m in monitors}),
