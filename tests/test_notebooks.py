@@ -8,6 +8,7 @@ so an edited source with an unbuilt notebook fails.
 from __future__ import annotations
 
 import importlib.util
+import re
 from pathlib import Path
 
 import nbformat
@@ -42,3 +43,41 @@ def test_notebook_matches_its_source(source, target):
     assert all(c.execution_count is not None for c in code), f"{target.name} is not executed"
     assert [c.execution_count for c in code] == list(range(1, len(code) + 1)), (
         f"{target.name} was not executed top to bottom in one kernel")
+
+
+#: Comment lines in a row, in one code cell, from which on they read as prose that was
+#: meant to render (a ``# %% [markdown]`` marker left out turns text into comments).
+PROSE_RUN = 5
+_HEADING = re.compile(r"#\s*#{1,6} (?!(BEGIN|END) SOLUTION)")
+
+
+def prose_in_code(source: str) -> str | None:
+    """Why a code cell's comments look like a markdown cell, or None."""
+    run = 0
+    for line in (raw.strip() for raw in source.splitlines()):
+        if not line:
+            continue
+        if _HEADING.match(line):
+            return f"a markdown heading as a comment: {line!r}"
+        run = run + 1 if line.startswith("#") else 0
+        if run >= PROSE_RUN:
+            return f"{PROSE_RUN} comment lines in a row, ending {line!r}"
+    return None
+
+
+@pytest.mark.parametrize(("source", "target"), PAIRS, ids=[t.name for _, t in PAIRS])
+def test_no_code_cell_holds_prose_meant_to_render(source, target):
+    stored = nbformat.read(target, as_version=4)
+    found = [(index, why) for index, cell in enumerate(stored.cells)
+             if cell.cell_type == "code" and (why := prose_in_code(cell.source))]
+    assert not found, f"{source.name}: code cells that read as markdown: {found}"
+
+
+@pytest.mark.parametrize(("source", "flagged"), [
+    ("x = 1\n#\n# ## What excludes such pairs\n#\n# The guarantee returns", True),
+    ("\n".join(["y = 2"] + [f"# line {i} of a paragraph" for i in range(PROSE_RUN)]), True),
+    ("# %%\n### BEGIN SOLUTION\nu = -k * e\n### END SOLUTION", False),
+    ("# the case study's plant, without its disturbance\n# under backstepping\nrun()", False),
+])
+def test_prose_in_code_finds_what_was_meant_to_render(source, flagged):
+    assert (prose_in_code(source) is not None) is flagged

@@ -116,7 +116,8 @@ for name, run in runs.items():
 claim("for each controller that reaches T, |x| grows right after T in at least one plant",
       len(after) == 2 and all(max(v) > 0 for v in after.values()),
       controllers_reaching_T=len(after))
-#
+
+# %% [markdown]
 # ## What excludes such pairs
 #
 # The guarantee returns as soon as the admitted class excludes the pair:
