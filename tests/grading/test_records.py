@@ -11,6 +11,7 @@ from adaptive_audit.grading.records import (
     RESULT_FORMAT,
     STATUS_TEXT,
     STATUSES,
+    Figure,
     GradeRecord,
     GradeStatus,
     ProblemScore,
@@ -22,7 +23,7 @@ RECORD = GradeRecord(
     status=GradeStatus.GRADED_WITH_ERRORS, message="@SUM(A1)", score=5.25, points=44.0,
     problems={"2": ProblemScore(4.0, 7.0), "8": ProblemScore(1.25, 5.0)},
     checks=({"problem": 2, "check": "rho", "awarded": 2.0, "points": 2.0},),
-    cell_errors=("a.ipynb, cell 3: ZeroDivisionError",), figures=("iVBOR",),
+    cell_errors=("a.ipynb, cell 3: ZeroDivisionError",), figures=(Figure(3, "iVBORw0KGgo="),),
     variant={"2": {"k": 3.0}}, sandboxed=True, notebooks=("a.ipynb",), seconds=4.56,
     file="alice.ipynb", key="abc", feedback=("feedback/alice.ipynb.html",))
 
@@ -44,12 +45,16 @@ def test_a_record_survives_its_json_file():
     assert data["format"] == RESULT_FORMAT and data["status"] == "graded-with-errors"
     assert data["problems"]["8"] == {"score": 1.25, "points": 5.0}
     assert GradeRecord.from_dict(data) == RECORD
+    # figures are stored as the worker sends them, and read back as such (the resume
+    # cache used to refuse every record with a figure, so it was graded again each run)
+    assert data["figures"] == [{"cell": 3, "png": "iVBORw0KGgo="}]
 
 
 @pytest.mark.parametrize("change", [
     {"format": RESULT_FORMAT + 1}, {"status": "passed-somehow"}, {"score": "7"},
     {"score": float("nan")}, {"problems": {"2": {"score": 1.0}}}, {"submission": None},
-    {"checks": 3}])
+    {"checks": 3}, {"figures": ["iVBORw0KGgo="]}, {"figures": [{"cell": "3", "png": "x"}]},
+    {"figures": [{"cell": True, "png": "x"}]}, {"figures": [{"cell": 3, "png": None}]}])
 def test_a_stored_record_that_is_not_whole_is_refused(change):
     data = {**RECORD.as_dict(), **change}
     with pytest.raises(ValueError):

@@ -28,7 +28,7 @@ if TYPE_CHECKING:
     from adaptive_audit.grading.judge import JudgePool
 
 __all__ = ["RESULT_FORMAT", "GradeStatus", "STATUSES", "STATUS_TEXT", "RETRIED",
-           "ProblemScore", "GradeRecord", "GRADEBOOK_COLUMNS", "build_record",
+           "ProblemScore", "Figure", "GradeRecord", "GRADEBOOK_COLUMNS", "build_record",
            "grader_error", "worker_died", "no_submission", "gradebook_text",
            "spreadsheet_text"]
 
@@ -95,6 +95,22 @@ class ProblemScore:
 
 
 @dataclass(frozen=True)
+class Figure:
+    """A figure of the student's: the cell that drew it and the image (base64 PNG)."""
+
+    cell: int
+    png: str
+
+    @classmethod
+    def from_dict(cls, data: object) -> Figure:
+        """Read a stored figure back (``{"cell": int, "png": str}``)."""
+        if not isinstance(data, dict) or isinstance(data.get("cell"), bool) or \
+                not isinstance(data.get("cell"), int):
+            raise TypeError(f"expected a figure, got {type(data).__name__}")
+        return cls(data["cell"], _text(data.get("png")))
+
+
+@dataclass(frozen=True)
 class GradeRecord:
     """What the grader keeps of one submission (``results/FILE.json``, one gradebook row).
 
@@ -114,9 +130,10 @@ class GradeRecord:
     checks : tuple of dict
         Every check's result as :func:`~adaptive_audit.grading.judge.judge_answers`
         returns it.
-    cell_errors, figures, notebooks : tuple of str
-        The cells that raised (``notebook, cell N: Error``), the student's own figures
-        (base64 PNG, at most 12), the notebooks run.
+    cell_errors, notebooks : tuple of str
+        The cells that raised (``notebook, cell N: Error``), and the notebooks run.
+    figures : tuple of Figure
+        The student's own figures (at most 12).
     variant : mapping
         The student's parameters, by problem number.
     sandboxed : bool
@@ -140,7 +157,7 @@ class GradeRecord:
     problems: Mapping[str, ProblemScore] = field(default_factory=dict)
     checks: tuple[dict[str, Any], ...] = ()
     cell_errors: tuple[str, ...] = ()
-    figures: tuple[str, ...] = ()
+    figures: tuple[Figure, ...] = ()
     variant: Mapping[str, Any] = field(default_factory=dict)
     sandboxed: bool = False
     notebooks: tuple[str, ...] = ()
@@ -160,7 +177,8 @@ class GradeRecord:
                     problems={n: {"score": p.score, "points": p.points}
                               for n, p in self.problems.items()},
                     checks=[dict(c) for c in self.checks], variant=dict(self.variant),
-                    cell_errors=list(self.cell_errors), figures=list(self.figures),
+                    cell_errors=list(self.cell_errors),
+                    figures=[dataclasses.asdict(f) for f in self.figures],
                     notebooks=list(self.notebooks), feedback=list(self.feedback))
         return data
 
@@ -185,7 +203,7 @@ class GradeRecord:
                 points=_number(data["points"]), problems=problems,
                 checks=tuple(dict(c) for c in data.get("checks", ())),
                 cell_errors=tuple(_text(e) for e in data.get("cell_errors", ())),
-                figures=tuple(_text(f) for f in data.get("figures", ())),
+                figures=tuple(Figure.from_dict(f) for f in data.get("figures", ())),
                 variant=dict(data.get("variant", {})), sandboxed=bool(data["sandboxed"]),
                 notebooks=tuple(_text(n) for n in data.get("notebooks", ())),
                 seconds=_number(data.get("seconds", 0.0)), file=_text(data.get("file", "")),
@@ -260,12 +278,13 @@ def build_record(submission: Submission, variant: dict[int, dict[str, float]],
     if students and submission.student not in students:
         notes.append(f"{submission.student} is not on the roster")
     cell_errors: list[str] = []
-    figures: list[str] = []
+    figures: list[Figure] = []
     checks: list[dict[str, Any]] = []
     if submission.problem is None:
         for part in parts:
             cell_errors += [f"{part['notebook']}, {e}" for e in part["cell_errors"]]
-            figures += part.get("figures", [])
+            figures += [Figure(f["cell"], f["png"]) for f in part.get("figures", [])]
+            notes += [f"{part['notebook']}: {n}" for n in part.get("notes", [])]
         failed = [p for p in parts if p["status"] != "executed"]
         if failed:
             status = GradeStatus(failed[0]["status"])

@@ -8,15 +8,23 @@ exception in the grader, and nothing larger than the caps below is kept.
 
 from __future__ import annotations
 
+import base64
+import binascii
 import json
 import math
+import struct
 from typing import Any
 
-__all__ = ["parse_answers", "clean_result", "MAX_TEXT", "MAX_ITEMS"]
+__all__ = ["parse_answers", "clean_result", "png_size", "MAX_TEXT", "MAX_ITEMS",
+           "MAX_FIGURE_PIXELS"]
 
 #: Largest string kept from an answer, and most items in a sequence or array.
 MAX_TEXT = 20_000
 MAX_ITEMS = 10_000
+#: Largest figure kept [pixels]: a PNG of a few kilobytes can declare 13000 x 13000
+#: pixels, which decoding for the feedback would turn into gigabytes.
+MAX_FIGURE_PIXELS = 4_000_000
+_PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 _STATUSES = ("ok", "missing", "not attempted")
 _RESULT_STATUSES = ("executed", "timeout", "kernel-died", "memory", "extraction-failed",
                     "output-limit")
@@ -131,13 +139,28 @@ def parse_answers(text: Any, requests: dict[str, dict[str, Any]]
     return answers
 
 
+def png_size(text: str) -> tuple[int, int] | None:
+    """The width and height a base64 PNG declares in its header, read without decoding
+    the image; None if ``text`` does not start as a PNG does."""
+    try:
+        head = base64.b64decode(text[:32], validate=True)
+    except (binascii.Error, ValueError):
+        return None
+    if len(head) < 24 or not head.startswith(_PNG_SIGNATURE) or head[12:16] != b"IHDR":
+        return None
+    return struct.unpack(">II", head[16:24])
+
+
 def clean_result(data: Any, max_figures: int, max_figure_chars: int) -> dict[str, Any]:
-    """A worker's result record with every field of the right type and size."""
+    """A worker's result record with every field of the right type and size.
+
+    Figures are kept only if they are PNGs of at most :data:`MAX_FIGURE_PIXELS`, judged
+    from their header; the others are named in ``notes``."""
     if not isinstance(data, dict):
         data = {}
     status = data.get("status") if data.get("status") in _RESULT_STATUSES else \
         "extraction-failed"
-    figures = []
+    figures, notes = [], []
     for figure in data.get("figures") or []:
         if len(figures) >= max_figures:
             break
@@ -145,10 +168,18 @@ def clean_result(data: Any, max_figures: int, max_figure_chars: int) -> dict[str
                 isinstance(figure.get("cell"), int) and \
                 len(figure["png"]) <= max_figure_chars and \
                 figure["png"].replace("+", "").replace("/", "").replace("=", "").isalnum():
-            figures.append({"cell": figure["cell"], "png": figure["png"]})
+            size = png_size(figure["png"])
+            if size is None:
+                notes.append(f"a figure of cell {figure['cell']} is not a PNG: not shown")
+            elif size[0] * size[1] > MAX_FIGURE_PIXELS:
+                notes.append(f"a figure of cell {figure['cell']} has {size[0]} x {size[1]} "
+                             f"pixels, more than the {MAX_FIGURE_PIXELS} shown: not shown")
+            else:
+                figures.append({"cell": figure["cell"], "png": figure["png"]})
     errors = [str(e)[:400] for e in (data.get("cell_errors") or [])
               if isinstance(e, str)][:50]
     answers = data.get("answers_text")
     return {"status": status, "message": str(data.get("message") or "")[:300],
-            "cell_errors": errors, "figures": figures, "truncated": bool(data.get("truncated")),
+            "cell_errors": errors, "figures": figures, "notes": notes[:max_figures],
+            "truncated": bool(data.get("truncated")),
             "answers_text": answers if isinstance(answers, str) else None}
