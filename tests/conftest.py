@@ -62,7 +62,6 @@ def pytest_terminal_summary(terminalreporter) -> None:
 #: and xdist then hands out groups in this order.  A stale list costs time, not results.
 LONGEST_FIRST = (
     "tests/grading/test_security.py",  # two batches of the hostile corpus, 120-150 each
-    "tests/test_portable_outputs.py",  # every notebook once more: 250
     "tests/grading/test_cluster.py",  # 160
     "tests/grading/test_feedback.py",  # with test_grader and test_sandbox: 110
     "tests/grading/test_grader.py",
@@ -73,6 +72,12 @@ LONGEST_FIRST = (
     "tests/test_report.py",  # 70
     "tests/test_cli.py",  # 40
 )
+
+
+#: Test files run after all others: CPU-heavy ones that would slow the hostile corpus's
+#: kernels past their time limits if they ran beside them (the notebooks executed again
+#: under other CPU kernels, 250 s of one core).
+LAST = ("tests/test_portable_outputs.py",)
 
 
 @pytest.hookimpl(tryfirst=True)  # before xdist reads the groups (--dist loadgroup)
@@ -86,12 +91,13 @@ def pytest_collection_modifyitems(config, items) -> None:
     """
     root = config.rootpath
     rank = {name: index for index, name in enumerate(LONGEST_FIRST)}
+    rank.update({name: len(LONGEST_FIRST) + 1 for name in LAST})
 
     def order(item) -> int:
         try:
-            return rank.get(item.path.relative_to(root).as_posix(), len(rank))
+            return rank.get(item.path.relative_to(root).as_posix(), len(LONGEST_FIRST))
         except ValueError:
-            return len(rank)
+            return len(LONGEST_FIRST)
 
     items.sort(key=order)  # stable: each file's own order is kept
     for item in items:

@@ -94,10 +94,11 @@ def closed_ancestor(path: Path) -> Path | None:
 
 def _nobody_reads() -> list[Path]:
     """What ``nobody`` must read to run this suite's Python: the interpreter's install,
-    the environment, and the folders the project's editable installs point into."""
+    the environment, the checkout (as an unprivileged grader would see it), and the
+    folders the project's installs point into."""
     import importlib.util
 
-    paths = {Path(sys.base_prefix).resolve(), Path(sys.prefix).resolve()}
+    paths = {Path(sys.base_prefix).resolve(), Path(sys.prefix).resolve(), ROOT.resolve()}
     for package in ("adaptive_audit", "adaptive_audit_instructor"):
         spec = importlib.util.find_spec(package)
         if spec is not None and spec.origin:
@@ -132,6 +133,24 @@ def as_nobody(command: list[str]) -> list[str]:
         for path in paths:
             mounts += ["--ro-bind", str(path), str(path)]
     return ["bwrap", "--dev-bind", "/", "/", *mounts, "--", *command]
+
+
+def nobody_cannot_run() -> str | None:
+    """Why ``nobody`` cannot run this suite's Python here, or None if it can: a test
+    that needs that user skips with this reason (an environment made with umask 077,
+    say) instead of failing on where the checkout lies."""
+    import subprocess
+
+    probe = "import adaptive_audit, adaptive_audit_instructor, nbclient"
+    try:
+        result = subprocess.run(as_nobody([sys.executable, "-c", probe]), capture_output=True,
+                                text=True, timeout=120)
+    except OSError as error:
+        return f"nobody cannot start this interpreter ({error})"
+    if result.returncode != 0:
+        lines = (result.stderr.strip() or "no message").splitlines()
+        return f"nobody cannot run this interpreter here: {lines[-1][:200]}"
+    return None
 
 
 #: Problem 3 answered with a backstepping law that asks the library for a number (the

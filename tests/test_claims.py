@@ -38,9 +38,11 @@ def test_a_claim_prints_every_value_to_four_digits_whatever_its_container(capsys
 
     reset()
     claim("theta is recovered", True, theta=(np.float64(0.7999999935567127), -0.40000000499),
-          grid=np.array([0.123456789, 2.0]), rms=np.float64(0.0389221438), count=3)
-    assert capsys.readouterr().out == ("claim holds: theta is recovered  [theta = (0.8, -0.4), "
-                                       "grid = (0.1235, 2), rms = 0.03892, count = 3]\n")
+          grid=np.array([0.123456789, 2.0]), rms=np.float64(0.0389221438), count=3,
+          points=np.int64(20001), held=np.bool_(True), by_plant={"hidden": 0.0450671234})
+    assert capsys.readouterr().out == (
+        "claim holds: theta is recovered  [theta = (0.8, -0.4), grid = (0.1235, 2), "
+        "rms = 0.03892, count = 3, points = 20001, held = True, by_plant = {hidden: 0.04507}]\n")
 
 
 def test_a_false_claim_raises_with_the_statement_and_values():

@@ -15,6 +15,8 @@ from adaptive_audit.formatting import rounded
     (1.41e-16, ".2e", 1e-12, "0 (to 1e-12)"),  # rounding noise: the bound, not its digits
     (-8.3e-13, "+.1e", 1e-10, "0 (to 1e-10)"),  # signed noise too
     (1e-12, ".2g", 1e-12, "1e-12"),  # the floor itself is resolved
+    (3e-9, ".3g", 1e-6, "0 (to 1e-6)"),  # the bound written as one writes it
+    (3e-9, ".3g", 5e-7, "0 (to 5e-7)"),
     (math.inf, ".3g", 1e-6, "inf"),
     (math.nan, ".3g", 1e-6, "nan"),
 ])

@@ -66,6 +66,8 @@ check(7, globals())
 import sympy as sp
 from scipy.integrate import quad
 
+from adaptive_audit.formatting import rounded
+
 t, amp = sp.symbols("t A", positive=True)
 for power, mean in ((2, sp.Rational(1, 2)), (4, sp.Rational(3, 8)), (6, sp.Rational(5, 16))):
     assert sp.integrate(sp.sin(t) ** power, (t, 0, 2 * sp.pi)) / (2 * sp.pi) == mean
@@ -76,8 +78,10 @@ numeric = np.array([[quad(lambda s, p=p, q=q: (a * np.sin(s)) ** (p + q), 0, 2 *
                      / (2 * np.pi) for q in powers] for p in powers])
 assert np.allclose(numeric, excitation, rtol=1e-10, atol=1e-14)
 constant = np.outer([0.5, 0.5**3], [0.5, 0.5**3])
-print("constant reference: eigenvalues", np.linalg.eigvalsh(constant))
-assert abs(np.linalg.eigvalsh(constant)[0]) < 1e-15
+smallest, largest = np.linalg.eigvalsh(constant)
+print(f"constant reference: eigenvalues {rounded(smallest, '.3g', floor=1e-15)} and "
+      f"{largest:.6g}")
+assert abs(smallest) < 1e-15
 
 from adaptive_audit import Configuration, excitation_level, simulate
 

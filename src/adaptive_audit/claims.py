@@ -48,6 +48,11 @@ def _format(value: Any) -> str:
     CPU's SIMD and BLAS kernels, so a printed claim never shows them."""
     if isinstance(value, (bool, int, str)):
         return str(value)
+    kind = getattr(getattr(value, "dtype", None), "kind", "")
+    if getattr(value, "ndim", 0) == 0 and kind in ("b", "i", "u"):  # numpy bool, integer
+        return str(value.item())
+    if isinstance(value, Mapping):
+        return "{" + ", ".join(f"{k}: {_format(v)}" for k, v in value.items()) + "}"
     if isinstance(value, (tuple, list)) or getattr(value, "ndim", 0) > 0:
         return "(" + ", ".join(_format(v) for v in value) + ")"
     try:

@@ -31,7 +31,8 @@ def rounded(value: float, spec: str = ".3g", *, floor: float = 0.0) -> str:
     Returns
     -------
     str
-        ``format(value, spec)``, or ``"0 (to 1e-12)"`` when ``|value| < floor``.
+        ``format(value, spec)``, or ``"0 (to 1e-12)"`` when ``|value| < floor`` (the
+        floor to one significant digit).
 
     Examples
     --------
@@ -43,9 +44,17 @@ def rounded(value: float, spec: str = ".3g", *, floor: float = 0.0) -> str:
     '0 (to 1e-12)'
     >>> rounded(-2.5e-13, ".2g", floor=1e-12)
     '0 (to 1e-12)'
+    >>> rounded(3e-9, floor=1e-6)
+    '0 (to 1e-6)'
     """
     if not floor >= 0:
         raise ValueError(f"`floor` must be a non-negative number, not {floor!r}.")
     if math.isfinite(value) and abs(value) < floor:
-        return f"0 (to {floor:g})"
+        return f"0 (to {_power_text(floor)})"
     return format(value, spec)
+
+
+def _power_text(number: float) -> str:
+    """``1e-06`` as ``1e-6``, ``5e-07`` as ``5e-7``: the bound as one writes it."""
+    mantissa, exponent = f"{number:.0e}".split("e")
+    return f"{mantissa}e{int(exponent)}"

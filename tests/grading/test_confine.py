@@ -10,7 +10,7 @@ import sys
 
 import pytest
 
-from grading_support import as_nobody
+from grading_support import as_nobody, nobody_cannot_run
 
 #: Run inside an unprivileged user namespace: count the processes that *show* uid
 #: 65534 (every unmapped one does), and those confine counts as nobody's own.
@@ -28,6 +28,8 @@ def test_other_users_processes_do_not_raise_the_fallback_process_limit():
     """In a user namespace every unmapped process shows uid 65534: the fallback's
     RLIMIT_NPROC allowance counts only the grader's own (a fork bomb got 159 processes
     of a limit of 64 on a busy machine before this)."""
+    if why_not := nobody_cannot_run():
+        pytest.skip(why_not)
     command = as_nobody(["bwrap", "--dev-bind", "/", "/", "--unshare-user", "--",
                          sys.executable, "-c", COUNT])
     # this test's own processes (pytest, its interpreter) are root's: at least one shows

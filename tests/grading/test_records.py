@@ -54,7 +54,8 @@ def test_a_record_survives_its_json_file():
     {"format": RESULT_FORMAT + 1}, {"status": "passed-somehow"}, {"score": "7"},
     {"score": float("nan")}, {"problems": {"2": {"score": 1.0}}}, {"submission": None},
     {"checks": 3}, {"figures": ["iVBORw0KGgo="]}, {"figures": [{"cell": "3", "png": "x"}]},
-    {"figures": [{"cell": True, "png": "x"}]}, {"figures": [{"cell": 3, "png": None}]}])
+    {"figures": [{"cell": True, "png": "x"}]}, {"figures": [{"cell": -1, "png": "x"}]},
+    {"figures": [{"cell": 3, "png": None}]}])
 def test_a_stored_record_that_is_not_whole_is_refused(change):
     data = {**RECORD.as_dict(), **change}
     with pytest.raises(ValueError):

@@ -45,10 +45,22 @@ def test_a_figure_bomb_is_dropped_before_anything_decodes_it():
     gif = base64.b64encode(b"GIF89a" + bytes(30)).decode()
     result = clean_result({"status": "executed", "figures": [
         {"cell": 1, "png": drawn}, {"cell": 2, "png": bomb}, {"cell": 3, "png": at_limit},
-        {"cell": 4, "png": over}, {"cell": 5, "png": gif}]}, 12, 2_000_000)
+        {"cell": 4, "png": over}, {"cell": 5, "png": gif}, {"cell": 6, "png": drawn + "é"},
+        {"cell": 7, "png": "A" * 101}, {"cell": True, "png": drawn},
+        {"cell": -1, "png": drawn}, {"cell": "8", "png": drawn}]}, 12, 100 + len(drawn))
     assert [f["cell"] for f in result["figures"]] == [1, 3]
     assert result["notes"] == [
-        "a figure of cell 2 has 13000 x 13000 pixels, more than the 4000000 shown: not shown",
-        f"a figure of cell 4 has {side + 1} x {side + 1} pixels, more than the 4000000 shown: "
+        "a figure of cell 2 has 13000 x 13000 pixels, over the limit of 4,000,000 pixels: "
         "not shown",
-        "a figure of cell 5 is not a PNG: not shown"]
+        f"a figure of cell 4 has {side + 1} x {side + 1} pixels, over the limit of 4,000,000 "
+        "pixels: not shown",
+        "a figure of cell 5 is not a PNG: not shown",
+        "a figure of cell 6 is not a PNG: not shown",  # not base64 past the header
+        "a figure of cell 7 is not a PNG: not shown"]  # nor is this, though short
+
+
+def test_a_figure_over_the_size_cap_is_named():
+    result = clean_result({"status": "executed", "figures": [
+        {"cell": 2, "png": _drawn_png()}]}, 12, 100)
+    assert result["figures"] == []
+    assert result["notes"] == ["a figure of cell 2 is larger than 100 characters: not shown"]

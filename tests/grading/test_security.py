@@ -23,7 +23,7 @@ import pytest
 
 from adaptive_audit.grading.grader import spreadsheet_text
 from adaptive_audit.grading.sandbox import sandbox_available
-from grading_support import NOBODY, as_nobody
+from grading_support import NOBODY, as_nobody, nobody_cannot_run
 from hostile_corpus import GOOD_P2, LIMITS, SECRET_NAME, SECRET_VALUE, corpus, notebook
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -144,6 +144,8 @@ def graded(request):
     try:
         subs, out, attacks = _build(base)
         as_user = NOBODY if request.param == "nobody" else None
+        if as_user is not None and (why_not := nobody_cannot_run()):
+            pytest.skip(why_not)
         if as_user is not None:
             for path in [base, *base.rglob("*")]:
                 os.lchown(path, as_user, as_user)

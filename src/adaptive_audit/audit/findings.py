@@ -24,7 +24,9 @@ __all__ = ["QUESTIONS", "ASSUMPTIONS", "Verdict", "MonitorReading", "AuditAnswer
 #: Below these an audit's figure is zero up to rounding (an exact cancellation's
 #: remainder) or up to the integration's error (a monitor reading on a plant without its
 #: effect, the Lyapunov budget's defect): its digits would describe the machine, not the
-#: plant, so the answers print the bound instead; the evidence keeps the value.
+#: plant, so the answers print the bound instead; the evidence keeps the value.  At the
+#: default tolerances (rtol 1e-10) such readings are 1e-10 to 1e-7; the thresholds they
+#: are compared with are 1e-2 and above.
 ROUNDING = 1e-12
 RESOLVED = 1e-6
 
@@ -79,8 +81,8 @@ class MonitorReading:
     online: bool = True
 
     def shown(self, spec: str = ".3g") -> str:
-        """The value in the format ``spec``, or ``0 (to 1e-06)`` below what
-        the monitors resolve (:data:`RESOLVED`)."""
+        """The value in the format ``spec``, or ``0 (to 1e-6)`` below
+        :data:`RESOLVED`."""
         return rounded(self.value, spec, floor=RESOLVED)
 
 

@@ -192,9 +192,9 @@ def audit_plant(config: Configuration | None = None,
                     f"V(T) - V(0) = {budget.change:.3g}: dissipation -{budget.dissipation:.3g}, "
                     f"the residual's work int e Delta = {budget.residual_work:.3g}, the noise's "
                     f"{budget.noise_work:.3g}, what the law adds beyond the cancellation "
-                    f"{rounded(budget.modification_work, '.3g', floor=ROUNDING)}; the two sides "
-                    f"differ by {rounded(100 * budget.defect, '.2g', floor=100 * RESOLVED)} % "
-                    "of V(0).",
+                    f"{rounded(budget.modification_work, '.3g', floor=ROUNDING)}; the two "
+                    "sides' difference relative to V(0) is "
+                    f"{rounded(budget.defect, '.2g', floor=RESOLVED)}.",
                     {"identity_defect": budget.defect, "residual_work": budget.residual_work,
                      "modification_work": budget.modification_work,
                      "noise_work": budget.noise_work}),

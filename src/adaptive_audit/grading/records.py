@@ -104,8 +104,8 @@ class Figure:
     @classmethod
     def from_dict(cls, data: object) -> Figure:
         """Read a stored figure back (``{"cell": int, "png": str}``)."""
-        if not isinstance(data, dict) or isinstance(data.get("cell"), bool) or \
-                not isinstance(data.get("cell"), int):
+        if not isinstance(data, dict) or type(data.get("cell")) is not int or \
+                data["cell"] < 0:
             raise TypeError(f"expected a figure, got {type(data).__name__}")
         return cls(data["cell"], _text(data.get("png")))
 
@@ -274,7 +274,7 @@ def build_record(submission: Submission, variant: dict[int, dict[str, float]],
 
     started = time.perf_counter()
     status = GradeStatus(submission.problem or GradeStatus.GRADED)
-    notes = []
+    notes, figure_notes = [], []
     if students and submission.student not in students:
         notes.append(f"{submission.student} is not on the roster")
     cell_errors: list[str] = []
@@ -284,7 +284,7 @@ def build_record(submission: Submission, variant: dict[int, dict[str, float]],
         for part in parts:
             cell_errors += [f"{part['notebook']}, {e}" for e in part["cell_errors"]]
             figures += [Figure(f["cell"], f["png"]) for f in part.get("figures", [])]
-            notes += [f"{part['notebook']}: {n}" for n in part.get("notes", [])]
+            figure_notes += [f"{part['notebook']}: {n}" for n in part.get("notes", [])]
         failed = [p for p in parts if p["status"] != "executed"]
         if failed:
             status = GradeStatus(failed[0]["status"])
@@ -314,7 +314,9 @@ def build_record(submission: Submission, variant: dict[int, dict[str, float]],
         submission=submission.name, student=submission.student,
         name=students[submission.student].name if submission.student in students else "",
         status=status,
-        message="; ".join([m for m in (submission.message, *notes) if m])[:2000],
+        # the status's own notes first: the message is cut at 2000 characters
+        message="; ".join([m for m in (submission.message, *notes, *figure_notes)
+                           if m])[:2000],
         score=float(sum(c["awarded"] for c in checks)),
         points=float(sum(p.points for p in problems())),
         problems={n: ProblemScore(*v) for n, v in scores.items()}, checks=tuple(checks),

@@ -12,6 +12,7 @@ import base64
 import binascii
 import json
 import math
+import re
 import struct
 from typing import Any
 
@@ -25,6 +26,7 @@ MAX_ITEMS = 10_000
 #: pixels, which decoding for the feedback would turn into gigabytes.
 MAX_FIGURE_PIXELS = 4_000_000
 _PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+_BASE64 = re.compile(r"[A-Za-z0-9+/]*={0,2}")
 _STATUSES = ("ok", "missing", "not attempted")
 _RESULT_STATUSES = ("executed", "timeout", "kernel-died", "memory", "extraction-failed",
                     "output-limit")
@@ -164,18 +166,21 @@ def clean_result(data: Any, max_figures: int, max_figure_chars: int) -> dict[str
     for figure in data.get("figures") or []:
         if len(figures) >= max_figures:
             break
-        if isinstance(figure, dict) and isinstance(figure.get("png"), str) and \
-                isinstance(figure.get("cell"), int) and \
-                len(figure["png"]) <= max_figure_chars and \
-                figure["png"].replace("+", "").replace("/", "").replace("=", "").isalnum():
-            size = png_size(figure["png"])
-            if size is None:
-                notes.append(f"a figure of cell {figure['cell']} is not a PNG: not shown")
-            elif size[0] * size[1] > MAX_FIGURE_PIXELS:
-                notes.append(f"a figure of cell {figure['cell']} has {size[0]} x {size[1]} "
-                             f"pixels, more than the {MAX_FIGURE_PIXELS} shown: not shown")
-            else:
-                figures.append({"cell": figure["cell"], "png": figure["png"]})
+        if not (isinstance(figure, dict) and isinstance(figure.get("png"), str) and
+                type(figure.get("cell")) is int and figure["cell"] >= 0):
+            continue  # not the worker's shape: nothing a student drew
+        cell, png = figure["cell"], figure["png"]
+        size = png_size(png) if _BASE64.fullmatch(png) else None
+        if len(png) > max_figure_chars:
+            notes.append(f"a figure of cell {cell} is larger than {max_figure_chars} "
+                         "characters: not shown")
+        elif size is None:
+            notes.append(f"a figure of cell {cell} is not a PNG: not shown")
+        elif size[0] * size[1] > MAX_FIGURE_PIXELS:
+            notes.append(f"a figure of cell {cell} has {size[0]} x {size[1]} pixels, over "
+                         f"the limit of {MAX_FIGURE_PIXELS:,} pixels: not shown")
+        else:
+            figures.append({"cell": cell, "png": png})
     errors = [str(e)[:400] for e in (data.get("cell_errors") or [])
               if isinstance(e, str)][:50]
     answers = data.get("answers_text")
