@@ -149,7 +149,8 @@ assert roots and all(sp.simplify(root**2 - bar**2 / (2 * eps * (kk - eps / 2))) 
 assert sp.solve(sp.diff(eps * (kk - eps / 2), eps), eps) == [kk]
 rho_symbolic = bar / sp.sqrt(2 * eps * (kk - eps / 2))
 print("rho =", rho_symbolic, "; at eps = k:", sp.simplify(rho_symbolic.subs(eps, kk)))
-print("the lesson's numbers:", rho_symbolic.subs({bar: 0.2, kk: 4, eps: 4}))
+lesson_rho = rho_symbolic.subs({bar: sp.Rational(1, 5), kk: 4, eps: 4})  # exact
+print(f"the lesson's numbers: rho = {lesson_rho} = {float(lesson_rho):g}")
 from adaptive_audit.metrics import ultimate_bound_radius
 
 assert abs(ultimate_bound_radius(0.2, 4.0, 4.0) - 0.05) < 1e-12
