@@ -355,7 +355,7 @@ def first_implementation():
         exec(compile(source, f"{REFERENCE_COMMIT[:7]}:{name}.py", "exec"), module.__dict__)
         modules[name] = module
     # The basis table is the model, not the machinery under test: x^3 became two products
-    # (session 9; numpy's x**3 is a SIMD pow whose last bit depends on the CPU), and the
+    # (numpy's x**3 is a SIMD pow whose last bit depends on the CPU), and the
     # reference evaluates today's table, so that what is compared bit for bit is the
     # integration and sampling.
     from adaptive_audit.models import BASIS_FUNCTIONS
