@@ -170,11 +170,12 @@ def clean_result(data: Any, max_figures: int, max_figure_chars: int) -> dict[str
                 type(figure.get("cell")) is int and figure["cell"] >= 0):
             continue  # not the worker's shape: nothing a student drew
         cell, png = figure["cell"], figure["png"]
-        size = png_size(png) if _BASE64.fullmatch(png) else None
         if len(png) > max_figure_chars:
             notes.append(f"a figure of cell {cell} is larger than {max_figure_chars} "
                          "characters: not shown")
-        elif size is None:
+            continue
+        size = png_size(png) if _BASE64.fullmatch(png) else None
+        if size is None:
             notes.append(f"a figure of cell {cell} is not a PNG: not shown")
         elif size[0] * size[1] > MAX_FIGURE_PIXELS:
             notes.append(f"a figure of cell {cell} has {size[0]} x {size[1]} pixels, over "
