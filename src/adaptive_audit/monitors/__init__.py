@@ -6,7 +6,9 @@ unmodelled *dynamic* in the input channel (the hidden actuator of Section 11), a
 an *exogenous* input outside the model (a disturbance, sensor noise, a term outside
 the basis).  :mod:`.identification` fits the plant's own equation in the loop, from
 measured signals only, and reads the lag, the exogenous residual, the drift and the
-excitation from it; :mod:`.calibration` sets the thresholds on randomized matched
+excitation from it; :mod:`.hypotheses` compares the lag, state-term and exogenous
+explanations of what the basis leaves, by cross-validation over reference periods;
+:mod:`.calibration` sets the thresholds on randomized matched
 plants, with a stated false-alarm rate.
 """
 
@@ -18,6 +20,12 @@ from adaptive_audit.monitors.calibration import (
     run_variants,
     sample_variants,
     truncate,
+)
+from adaptive_audit.monitors.hypotheses import (
+    Candidate,
+    HypothesisComparison,
+    compare_hypotheses,
+    comparison_window,
 )
 from adaptive_audit.monitors.identification import (
     FILTER_BANDWIDTH,
@@ -33,6 +41,10 @@ from adaptive_audit.monitors.identification import (
 )
 
 __all__ = [
+    "Candidate",
+    "HypothesisComparison",
+    "compare_hypotheses",
+    "comparison_window",
     "FILTER_BANDWIDTH",
     "SETTLING_TIME",
     "PlantIdentification",

@@ -1,0 +1,77 @@
+"""Competing explanations of the residual (monitors/hypotheses.py).
+
+Every plant here has its answer by construction: the term, lag or input the
+configuration adds, with the coefficient it adds.
+"""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from adaptive_audit import Configuration, simulate
+from adaptive_audit.monitors import compare_hypotheses
+
+LONG = 60.0
+MATERIAL = 0.011
+
+
+def compare(scenario: str = "matched", **changes):
+    run = simulate(Configuration(final_time=LONG, **changes), scenario)
+    return compare_hypotheses(run, material=MATERIAL)
+
+
+def test_matched_plant_selects_nothing():
+    found = compare()
+    assert found.selected == () and found.basis_held_out < 1e-6
+    assert found.theta == pytest.approx((0.8, -0.4), abs=1e-6)
+
+
+@pytest.mark.parametrize(("term", "coefficient"),
+                         [("x^2", 0.3), ("cos(x)", 0.3), ("1", 0.2), ("x^2", -0.5)])
+def test_a_term_outside_the_basis_is_found_with_its_coefficient(term, coefficient):
+    found = compare(unmodeled_coefficient=coefficient, unmodeled_term=term)
+    assert [c.kind for c in found.selected] == ["term"]
+    assert found.selected[0].label == term
+    assert found.selected[0].coefficients[0] == pytest.approx(coefficient, rel=1e-3)
+    # the basis's own coefficients come back once the term is in the model
+    assert found.theta == pytest.approx((0.8, -0.4), abs=1e-3)
+
+
+@pytest.mark.parametrize("frequency", [0.7, 1.3, 4.0, 9.0])
+def test_an_input_off_the_reference_harmonics_is_a_sinusoid_at_its_frequency(frequency):
+    """d = 0.2 sin(nu t) enters x' unfiltered; the fitted pair's amplitude is 0.2."""
+    found = compare(disturbance_amplitude=0.2, disturbance_frequency=frequency)
+    kinds = [c.kind for c in found.selected]
+    assert kinds == ["sinusoid"], found.selected
+    pick = found.selected[0]
+    assert pick.frequency == pytest.approx(frequency, rel=0.01)
+    assert math.hypot(*pick.coefficients) == pytest.approx(0.2, rel=0.05)
+
+
+@pytest.mark.parametrize("tau", [0.08, 0.12, 0.2])
+def test_a_lag_is_selected_with_tau_to_first_order(tau):
+    found = compare("hidden", actuator_time_constant=tau, disturbance_amplitude=0.0)
+    assert found.selected[0].kind == "lag"
+    assert found.selected[0].coefficients[0] == pytest.approx(tau, rel=0.1)
+
+
+def test_a_negative_lag_is_refused():
+    """An input at a nearby frequency in quadrature fits a lag only with tau < 0."""
+    found = compare(disturbance_amplitude=0.2, disturbance_frequency=0.7)
+    assert found.found("lag") is None
+    assert found.negative_lag < 0
+
+
+def test_an_input_at_the_reference_frequency_leaves_no_residual():
+    """Section 8: d = 0.2 sin(omega t) with omega the reference's is absorbed into
+    theta; the comparison sees nothing, and theta is off the plant's."""
+    found = compare(disturbance_amplitude=0.2, disturbance_frequency=0.5)
+    assert found.selected == ()
+    assert abs(found.theta[0] - 0.8) > 0.1
+
+
+def test_an_input_at_the_third_harmonic_is_periodic_and_not_separated():
+    found = compare(disturbance_amplitude=0.2, disturbance_frequency=1.5)
+    assert [c.kind for c in found.selected] == ["periodic"]
