@@ -150,7 +150,9 @@ class HypothesisComparison:
     lag_excitation : float
         The same with the lag column added: how well a lag can be told from the basis.
     weakest_direction : tuple of float
-        The unit vector over the basis (then the lag) with the smallest eigenvalue.
+        The unit vector over the basis with the smallest eigenvalue.
+    lag_weakest_direction : tuple of float
+        The same over the basis, then the lag.
     theta : tuple of float
         The basis coefficients of the final model over the whole window.
     """
@@ -168,6 +170,7 @@ class HypothesisComparison:
     excitation: float
     lag_excitation: float
     weakest_direction: tuple[float, ...]
+    lag_weakest_direction: tuple[float, ...]
     theta: tuple[float, ...]
 
     def found(self, kind: str) -> Candidate | None:
@@ -295,16 +298,13 @@ def compare_hypotheses(run: Trajectory, *, material: float,
         psi_r = BASIS_FUNCTIONS[name](np, reference)
         term_instruments[name] = np.stack([cut(smooth(psi_r)), cut(rate(psi_r))], axis=1)
     omega = cfg.reference_frequency
-    periodic_g = np.zeros((len(time), 0))
-    if omega > 0:
-        periodic_g = np.stack([smooth_column for m in range(1, HARMONICS + 1)
-                               for smooth_column in
-                               (cut(smooth(np.sin(m * omega * run.time))),
-                                cut(smooth(np.cos(m * omega * run.time))))], axis=1)
 
     def sinusoid_columns(frequency: float) -> np.ndarray:
         return np.stack([cut(smooth(np.sin(frequency * run.time))),
                          cut(smooth(np.cos(frequency * run.time)))], axis=1)
+
+    periodic_g = np.hstack([sinusoid_columns(m * omega) for m in range(1, HARMONICS + 1)]) \
+        if omega > 0 else np.zeros((len(time), 0))
 
     def peak_frequency(residual: np.ndarray) -> float | None:
         """The residual's strongest frequency off the reference's low harmonics."""
@@ -333,8 +333,6 @@ def compare_hypotheses(run: Trajectory, *, material: float,
 
     excitation, weakest = _excitation(base_g, base_z)
     lag_excitation, weakest_lag = _excitation(np.hstack([base_g, lag_column]), base_z)
-    if excitation < 0.01:
-        weakest_lag = weakest
 
     chosen_g, chosen_z = base_g, base_z
     basis_held = _held_out(chosen_g, chosen_z, target, folds, count)
@@ -405,5 +403,5 @@ def compare_hypotheses(run: Trajectory, *, material: float,
                                  count)
     return HypothesisComparison(
         float(time[0]), end, count, basis_held, tuple(selected), held, tried, negative_lag,
-        lag_fit, lag_held_out, excitation, lag_excitation, tuple(float(v) for v in weakest_lag),
-        tuple(float(v) for v in theta))
+        lag_fit, lag_held_out, excitation, lag_excitation, tuple(float(v) for v in weakest),
+        tuple(float(v) for v in weakest_lag), tuple(float(v) for v in theta))
