@@ -90,6 +90,10 @@ def accepted(causes: dict[str, str], group: str, harmonic: int = 0) -> list[dict
         return "any"
     if causes.get("excitation") == "missing" or group == "lag-theta0":
         return [rule(INCONCLUSIVE)]
+    if group == "matched-theta0":
+        # as for lag-theta0: with theta = 0 a lag's column is nearly F r, so the run
+        # cannot say that no lag is there
+        return [rule(JUSTIFIED), rule(INCONCLUSIVE)]
     if group == "harmonic":
         # Section 8: at a harmonic of a one-frequency reference an input and a
         # structure read the same; at the reference's own frequency the input is
