@@ -94,6 +94,10 @@ def accepted(causes: dict[str, str], group: str, harmonic: int = 0) -> list[dict
         # as for lag-theta0: with theta = 0 a lag's column is nearly F r, so the run
         # cannot say that no lag is there
         return [rule(JUSTIFIED), rule(INCONCLUSIVE)]
+    if group == "slow-disturbance":
+        # an input, not a function of x: never a failed assumption; within one window
+        # it may not be told from a slow drift
+        return [rule(ROBUST), rule(INCONCLUSIVE)]
     if group == "harmonic":
         # Section 8: at a harmonic of a one-frequency reference an input and a
         # structure read the same; at the reference's own frequency the input is
@@ -243,6 +247,24 @@ def main() -> None:
             lag(changes, 0.4)
         add("constant-reference", scenario, changes, {"excitation": "missing"},
             separable=False, note="a constant reference excites nothing")
+    # the ends of the disturbance range, drawn last so that the plants above keep their
+    # draws: below 0.3 rad/s a period outlasts the window and the input reads as a slow
+    # drift (not separable from a slow term), at 15-20 rad/s the filter attenuates it
+    for _ in range(3):
+        changes = base()
+        nu = float(rng.uniform(0.1, 0.3))
+        amplitude = round(float(rng.uniform(0.15, 0.3)), 4)
+        changes.update(disturbance_amplitude=amplitude, disturbance_frequency=round(nu, 4))
+        add("slow-disturbance", "matched", changes,
+            {"disturbance": grade(disturbance_size(amplitude, nu))}, separable=False,
+            note="a period longer than the window: a slow drift")
+    for _ in range(2):
+        changes = base()
+        nu = float(rng.uniform(15.0, 20.0))
+        amplitude = round(float(rng.uniform(0.2, 0.3)), 4)
+        changes.update(disturbance_amplitude=amplitude, disturbance_frequency=round(nu, 4))
+        add("disturbance", "matched", changes,
+            {"disturbance": grade(disturbance_size(amplitude, nu))})
     document = {
         "about": __doc__.split("\n\n")[0],
         "seed": SEED, "material": MATERIAL, "immaterial": IMMATERIAL,
