@@ -1,4 +1,4 @@
-"""The structural audit of Section 10: verdicts that name the cause (issue 17)."""
+"""The structural audit of Section 10: verdicts that name the cause."""
 
 from __future__ import annotations
 
@@ -56,10 +56,18 @@ def test_matched_plant_is_justified(audits):
 
 
 def test_hidden_plant_names_the_actuator_and_the_disturbance(audits):
+    """The lag is a failed assumption (1); the disturbance is Section 6's Delta,
+    named as an exogenous input at its frequency, not as a failed assumption."""
     audit = audits["hidden"]
     assert audit.conclusion is Verdict.REVISE
-    assert audit.failed_assumptions == (1, 5)
-    assert "lag" in audit.reasons[0] and "exogenous" in audit.reasons[1]
+    assert audit.failed_assumptions == (1,)
+    assert "lag" in audit.reasons[0] and "exogenous input at 4 rad/s" in audit.reasons[1]
+    assert any("4 rad/s" in item for item in audit.exogenous)
+    # its amplitude in the joint fit with the lag: the disturbance's 0.08 to 2 %
+    sinusoid = audit.hypotheses.found("sinusoid")
+    assert math.hypot(*sinusoid.coefficients) == pytest.approx(0.08, rel=0.02)
+    assert sinusoid.frequency == pytest.approx(4.0, rel=1e-3)
+    assert len(audit.remedies) == len(audit.reasons)
     # At t = 0 the actuator rests while u_c(0) = r'(0) - k e(0) = 0.3 - 3 * 0.25 = -0.45.
     assert audit.answers[3].evidence["residual_sup"] == pytest.approx(0.45, abs=1e-9)
     assert audit.answers[5].evidence["k_tau"] == pytest.approx(3.0 * 0.12)
@@ -71,8 +79,11 @@ def test_causes_are_told_apart():
     actuator = audit_plant(Configuration(disturbance_amplitude=0.0), "hidden")
     disturbance = audit_plant(Configuration(disturbance_amplitude=0.08), "matched")
     assert actuator.conclusion is Verdict.REVISE and actuator.failed_assumptions == (1,)
-    assert disturbance.conclusion is Verdict.ROBUST and disturbance.failed_assumptions == (5,)
+    assert disturbance.conclusion is Verdict.ROBUST and disturbance.failed_assumptions == ()
     assert not disturbance.justified
+    term = audit_plant(Configuration(unmodeled_coefficient=0.3), "matched")
+    assert term.conclusion is Verdict.REVISE and term.failed_assumptions == (5,)
+    assert "0.3 x^2" in term.reasons[0]
 
 
 def test_the_budget_accounts_for_every_term():
@@ -92,34 +103,43 @@ def test_the_budget_accounts_for_every_term():
     assert abs(modified.modification_work) > 1e-3
 
 
-def test_a_priori_bound_covers_the_measured_residual(audits):
+def test_declared_bound_is_compared_with_the_whole_run(audits):
+    """Delta_bar is declared (tau_max sup|u_c'| + d_max), not computed from the run;
+    the hidden plant's start-up residual 0.45 exceeds the default 0.033 * 3 + 0.1."""
     evidence = audits["hidden"].answers[4].evidence
-    measured = audits["hidden"].answers[3].evidence["residual_sup_window"]
-    assert measured <= evidence["a_priori_bound"]
+    assert evidence["a_priori_bound"] == pytest.approx(0.033 * 3.0 + 0.1)
     assert evidence["ultimate_bound_radius"] == pytest.approx(evidence["a_priori_bound"] / 3.0)
+    assert evidence["bound_violated"] is True
+    assert any("exceeds the declared Delta_bar" in note for note in audits["hidden"].notes)
+    assert audits["matched"].answers[4].evidence["bound_violated"] is False
+    wide = AuditThresholds(lag_bound=0.2, disturbance_bound=0.2)
+    relaxed = audit_plant(Configuration(), "hidden", thresholds=wide)
+    assert relaxed.answers[4].evidence["bound_violated"] is False
 
 
 def test_stated_domain_is_enforced():
     audit = audit_plant(Configuration(), "matched", thresholds=AuditThresholds(state_domain=0.5))
     assert not audit.justified and audit.failed_assumptions == (8,)
-    assert audit.reasons == ("the state left the stated domain (|x| reached 0.648)",)
+    assert audit.reasons[0].startswith("the state left the stated domain (|x + n| reached 0.6")
 
 
-def test_a_short_run_is_extended_and_a_short_trajectory_refused():
+def test_a_short_run_or_trajectory_is_extended():
     audit = audit_plant(Configuration(final_time=5.0), "matched")
-    assert audit.trajectory.time[-1] == pytest.approx(7.0 + 4 * math.pi, abs=2e-3)
+    # settling 7 s and four periods of the 0.5 rad/s reference, 4 * 4 pi s
+    assert audit.trajectory.time[-1] == pytest.approx(7.0 + 16 * math.pi, abs=2e-3)
     assert "instead of 5 s" in audit.notes[0]
     run = simulate(Configuration(final_time=5.0), "hidden")
-    with pytest.raises(ValueError, match=r"the run must last at least 19\.6 s"):
-        audit_plant(Configuration(final_time=5.0), "hidden", trajectory=run)
+    again = audit_plant(Configuration(final_time=5.0), "hidden", trajectory=run)
+    assert again.trajectory.time[-1] == pytest.approx(7.0 + 16 * math.pi, abs=2e-3)
+    assert "instead of the given 5 s" in again.notes[0]
 
 
 def test_given_trajectory_is_reused_and_checked():
-    run = simulate(Configuration(), "hidden")
-    audit = audit_plant(Configuration(), "hidden", trajectory=run)
+    run = simulate(Configuration(final_time=60.0), "hidden")
+    audit = audit_plant(Configuration(final_time=60.0), "hidden", trajectory=run)
     assert audit.trajectory is run
     with pytest.raises(ValueError, match="was not simulated with `config`"):
-        audit_plant(Configuration(final_time=21.0), "hidden", trajectory=run)
+        audit_plant(Configuration(final_time=61.0), "hidden", trajectory=run)
     with pytest.raises(ValueError, match="is of the hidden plant, not matched"):
         audit_plant(scenario="matched", trajectory=run)
 
@@ -131,16 +151,53 @@ def test_thresholds_must_be_positive(name):
 
 
 def test_screens_on_unseen_variants():
-    """Issue 17's acceptance: 20 randomized plants of each kind, other seed than the
-    calibration's; every matched plant justified, every actuator plant (k tau > 0.1)
-    names assumption 1, every disturbance-only plant names the exogenous input."""
+    """20 randomized plants of each kind, another seed than the calibration's: every
+    matched plant justified, every actuator plant (k tau > 0.1) names assumption 1,
+    every disturbance-only plant needs a robust modification with no failed assumption."""
     matched = screen_audit("matched", 20, seed=1)
     assert [r.conclusion for r in matched] == [Verdict.JUSTIFIED] * 20
     actuator = screen_audit("actuator", 20, seed=1)
     assert all(r.k_tau > 0.1 for r in actuator)
     assert all(r.conclusion is Verdict.REVISE and 1 in r.failed_assumptions for r in actuator)
     disturbance = screen_audit("disturbance", 20, seed=1)
-    assert all(r.conclusion is Verdict.ROBUST and r.failed_assumptions == (5,)
+    assert all(r.conclusion is Verdict.ROBUST and r.failed_assumptions == ()
                for r in disturbance)
     with pytest.raises(ValueError, match="unknown screen `noise`; allowed: matched"):
         screen_audit("noise")
+
+
+
+@pytest.mark.parametrize(("changes", "scenario", "verdict", "failed", "phrase"), [
+    ({}, "matched", Verdict.JUSTIFIED, (), "justified"),
+    ({"unmodeled_coefficient": 0.3}, "matched", Verdict.REVISE, (5,), "0.3 x^2"),
+    ({"unmodeled_coefficient": 0.2, "unmodeled_term": "1"}, "matched", Verdict.REVISE,
+     (5,), "a constant 0.2"),
+    ({"disturbance_amplitude": 0.2, "disturbance_frequency": 0.7}, "matched",
+     Verdict.ROBUST, (), "0.7 rad/s"),
+    ({"noise_amplitude": 0.08}, "matched", Verdict.ROBUST, (), "no single frequency"),
+    ({"disturbance_amplitude": 0.0}, "hidden", Verdict.REVISE, (1,), "lag"),
+    ({"disturbance_amplitude": 0.2, "disturbance_frequency": 1.5}, "matched",
+     Verdict.INCONCLUSIVE, (), "Section 8"),
+    ({"basis": ("x", "sin(x)"), "reference_amplitude": 1.0}, "matched",
+     Verdict.INCONCLUSIVE, (), "would excite it"),
+    ({"theta1": 0.0, "theta2": 0.0, "disturbance_amplitude": 0.0}, "hidden",
+     Verdict.INCONCLUSIVE, (), "second frequency"),
+    ({"reference_frequency": 0.0}, "matched", Verdict.INCONCLUSIVE, (), "not excite"),
+])
+def test_verdicts_name_the_cause(changes, scenario, verdict, failed, phrase):
+    audit = audit_plant(Configuration(**changes), scenario)
+    assert audit.conclusion is verdict, audit.verdict
+    assert audit.failed_assumptions == failed
+    assert phrase in audit.verdict
+    # never "revise" without a named assumption
+    if verdict is Verdict.REVISE:
+        assert audit.failed_assumptions
+
+
+def test_the_domain_is_judged_on_the_measured_state():
+    """Noise of RMS 0.08 takes |x + n| above a domain the true x stays in."""
+
+    audit = audit_plant(Configuration(noise_amplitude=0.08), "matched",
+                        thresholds=AuditThresholds(state_domain=0.75))
+    assert 8 in audit.failed_assumptions
+    assert float(abs(audit.trajectory.x).max()) < 0.75

@@ -157,6 +157,7 @@ map_resolution = 3
 [report]
 ports = "none"
 variants = 4
+truth_screen = false
 """
 
 
@@ -168,7 +169,7 @@ def test_report_builds_then_reuses_its_cache(tmp_path):
     assert first.returncode == 0, first.stderr
     assert "Matched-model: RMS error 0.038922; The adaptive design is justified" in first.stdout
     assert "Hidden-actuator: RMS error 0.045067; Revise the model class" in first.stdout
-    assert "[10/10] four-language comparison" in first.stderr  # progress
+    assert "[11/11] four-language comparison" in first.stderr  # progress
     assert (out / "design_audit.html").is_file() and not (out / "design_audit.pdf").exists()
     second = run("report", "--config", str(config), "--out", str(out), "--format", "html",
                  "--quiet")

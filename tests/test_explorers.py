@@ -14,7 +14,12 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from adaptive_audit import AuditThresholds, Configuration, simulate, ultimate_bound_radius
+from adaptive_audit import (
+    Configuration,
+    audit_plant,
+    simulate,
+    ultimate_bound_radius,
+)
 from adaptive_audit.explorers import (
     EXTRA_NOTE,
     Choice,
@@ -26,7 +31,6 @@ from adaptive_audit.explorers import (
 )
 from adaptive_audit.explorers.case_study import MONITORS, monitor_lamps
 from adaptive_audit.explorers.residuals import sigma_bound
-from adaptive_audit.monitors import estimate_drift, identify_plant
 from adaptive_audit.plants.rohrs import simulate_rohrs
 
 FACTORIES = {"lyapunov": lyapunov_explorer, "residuals": residuals_explorer,
@@ -100,34 +104,44 @@ def test_rohrs_move_shows_the_new_run():
     assert ("diverged" in explorer.artists.axes[0].get_title()) is run.diverged
 
 
+#: The explorer's run: settling 7 s and four periods of the 0.5 rad/s reference.
+AUDIT_RUN = 7.0 + 16 * np.pi
+
+
 def test_case_study_move_shows_the_new_run_and_monitors():
     explorer = case_study_explorer()
     explorer.update(plant="matched", disturbance_amplitude=0.0, gamma_scale=2.0)
-    run = simulate(Configuration(dt=0.005, disturbance_amplitude=0.0, gamma1=8.0, gamma2=3.0),
-                   "matched")
+    run = simulate(Configuration(dt=0.005, disturbance_amplitude=0.0, gamma1=8.0, gamma2=3.0,
+                                 final_time=AUDIT_RUN), "matched")
     np.testing.assert_allclose(explorer.artists.x.get_ydata(), run.x, atol=1e-12)
     np.testing.assert_allclose(explorer.artists.estimates[1].get_ydata(), run.theta_hat[:, 1],
                                atol=1e-12)
     assert not any(lamp.flagged for lamp in explorer.result.lamps)  # the model class
-    explorer.update(disturbance_amplitude=0.1)  # an exogenous input: that monitor flags
+    assert "justified" in explorer.artists.axes[1].get_title()
+    explorer.update(disturbance_amplitude=0.1)  # an exogenous input: the residual flags
     flagged = {lamp.name for lamp in explorer.result.lamps if lamp.flagged}
-    assert flagged == {"exogenous residual"}
+    assert flagged == {"unexplained residual"}
+    assert "robust modification needed" in explorer.artists.axes[1].get_title()
     colours = [tuple(bar.get_facecolor()) for bar in explorer.artists.bars]
-    assert colours[MONITORS.index("exogenous residual")] != colours[0]
+    assert colours[MONITORS.index("unexplained residual")] != colours[0]
     explorer.update(plant="hidden", disturbance_amplitude=0.0)  # the actuator: the lag flags
-    assert {lamp.name for lamp in explorer.result.lamps if lamp.flagged} == {"input-channel lag"}
+    assert "input-channel lag" in {lamp.name for lamp in explorer.result.lamps if lamp.flagged}
+    assert "revise the model class" in explorer.artists.axes[1].get_title()
 
 
 def test_monitor_lamps_read_as_the_audit_does():
-    run = simulate(Configuration(dt=0.005), "hidden")
-    ident = identify_plant(run)
-    limits = AuditThresholds()
-    lamps = {lamp.name: lamp for lamp in monitor_lamps(run)}
-    assert lamps["input-channel lag"].value == pytest.approx(ident.lag_ratio)
-    assert lamps["input-channel lag"].ratio == pytest.approx(ident.lag_ratio / 0.1)
-    assert lamps["estimate drift"].value == pytest.approx(estimate_drift(run, ident.start))
-    assert lamps["excitation"].ratio == pytest.approx(limits.excitation / ident.excitation)
-    assert lamps["excitation"].flagged is (ident.excitation < limits.excitation)
+    """The lag lamp reads k tau_hat near the true k tau = 3 * 0.12 = 0.36, its ratio
+    over the rule 0.1 about 3.6; the excitation's ratio is threshold over value."""
+    config = Configuration(dt=0.005, final_time=AUDIT_RUN)
+    audit = audit_plant(config, "hidden", trajectory=simulate(config, "hidden"))
+    lamps = {lamp.name: lamp for lamp in monitor_lamps(audit)}
+    assert list(lamps) == list(MONITORS)
+    assert lamps["input-channel lag"].value == pytest.approx(0.36, rel=0.1)
+    assert lamps["input-channel lag"].ratio == pytest.approx(3.6, rel=0.1)
+    assert lamps["input-channel lag"].flagged
+    excitation = lamps["excitation"]
+    assert excitation.ratio == pytest.approx(excitation.threshold / excitation.value)
+    assert excitation.flagged is (excitation.value < excitation.threshold)
 
 
 def test_a_move_redraws_the_image():

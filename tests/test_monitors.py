@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import numpy as np
@@ -26,7 +25,8 @@ def test_matched_plant_is_identified_exactly():
     """In the model class (M1) holds with tau = 0 and w = 0: the fit returns the
     configuration's theta (the expected values are the plant's, not the code's)."""
     for theta in ((0.8, -0.4), (1.1, -0.25)):
-        run = simulate(Configuration(theta1=theta[0], theta2=theta[1]), "matched")
+        run = simulate(Configuration(theta1=theta[0], theta2=theta[1], final_time=60.0),
+                       "matched")
         found = identify_plant(run)
         assert found.theta == pytest.approx(theta, abs=1e-5)
         assert abs(found.lag) < 1e-5 and found.unexplained < 1e-5
@@ -36,7 +36,7 @@ def test_matched_plant_is_identified_exactly():
 @pytest.mark.parametrize("tau", [0.05, 0.12, 0.2])
 def test_actuator_lag_is_estimated(tau):
     """First order in tau: z - u_c ~ -tau u_c', so tau_hat is within 10 % of tau."""
-    found = identify_plant(simulate(Configuration(actuator_time_constant=tau,
+    found = identify_plant(simulate(Configuration(actuator_time_constant=tau, final_time=60.0,
                                                   disturbance_amplitude=0.0), "hidden"))
     assert found.lag == pytest.approx(tau, rel=0.1)
 
@@ -45,7 +45,8 @@ def test_a_disturbance_is_left_unexplained():
     """Hand calculation: F(s) = 100/(s + 10)^2 has gain 100/116 at 4 rad/s, so the
     filtered d = 0.08 sin 4t has RMS 0.08 * 100/116 / sqrt(2) = 0.0488 over a
     window of whole periods."""
-    found = identify_plant(simulate(Configuration(disturbance_amplitude=0.08), "matched"))
+    found = identify_plant(simulate(Configuration(disturbance_amplitude=0.08, final_time=60.0),
+                                    "matched"))
     gain = FILTER_BANDWIDTH**2 / (FILTER_BANDWIDTH**2 + 4.0**2)
     assert found.unexplained == pytest.approx(0.08 * gain / math.sqrt(2), rel=0.03)
     assert abs(found.lag_ratio) < 0.01          # the reference-made instruments ignore d
@@ -62,11 +63,15 @@ def test_the_filter_is_causal():
     assert not np.allclose(a[1500:], b[1500:])
 
 
-def test_window_is_one_reference_period_after_settling():
-    start, end = monitor_window(Configuration())
-    assert (start, end) == pytest.approx((20.0 - 4 * math.pi, 20.0))
-    with pytest.raises(ValueError, match=r"must last at least 27\.9 s"):
+def test_window_is_four_reference_periods_after_settling():
+    start, end = monitor_window(Configuration(final_time=60.0))
+    assert (start, end) == pytest.approx((60.0 - 16 * math.pi, 60.0))
+    # 7 s + 4 * 2 pi / 0.3 = 90.78 s
+    with pytest.raises(ValueError, match=r"must last at least 90\.8 s"):
         monitor_window(Configuration(reference_frequency=0.3))
+    # a constant reference has no period: a fixed window, no division by zero
+    assert monitor_window(Configuration(reference_frequency=0.0, final_time=50.0)) == \
+        pytest.approx((10.0, 50.0))
 
 
 def test_truncation_matches_a_shorter_run():
@@ -114,15 +119,15 @@ def test_a_variant_without_a_finite_reading_stops_the_calibration(monkeypatch):
     or unidentifiable run) cannot be dropped silently, as ``nanmax`` would."""
     from adaptive_audit.monitors import calibration as module
 
-    real = module.identify_plant
+    real = module._read
     calls = []
 
     def second_reads_nan(run):
         reading = real(run)
         calls.append(run)
-        return dataclasses.replace(reading, unexplained=math.nan) if len(calls) == 2 else reading
+        return (math.nan, *reading[1:]) if len(calls) == 2 else reading
 
-    monkeypatch.setattr(module, "identify_plant", second_reads_nan)
+    monkeypatch.setattr(module, "_read", second_reads_nan)
     with pytest.raises(ValueError, match=r"calibration variant 1 \(.*\) gave no finite monitor "
                                          r"reading .*narrow `ranges`"):
         calibrate_monitors(count=3)
@@ -141,12 +146,12 @@ def test_variants_draw_their_noise_seeds_independently():
     assert not np.array_equal(seeds, np.arange(400) % _NOISE_SEEDS)
     # uniform: each count within 4 standard deviations of 100 (sd = sqrt(400 p (1 - p)))
     assert np.all(np.abs(counts - 100) < 4 * math.sqrt(400 * 0.25 * 0.75))
-    # the seeds come from a stream of their own: the other parameters are six uniform
-    # draws per variant from the seed's generator, in the ranges' order, as before
+    # the seeds come from a stream of their own: the other parameters are seven uniform
+    # draws per variant from the seed's generator, in the ranges' order
     ranges = VariantRanges()
     rng = np.random.default_rng(7)
     names = ("x0", "reference_amplitude", "reference_frequency", "theta1", "theta2",
-             "noise_amplitude")
+             "noise_amplitude", "feedback_gain")
     for variant in variants[:50]:
         expected = {name: rng.uniform(*getattr(ranges, name)) for name in names}
         assert {name: getattr(variant, name) for name in names} == expected
@@ -176,6 +181,6 @@ def test_a_calibration_value_is_what_the_audit_reads_for_that_plant():
     for index, variant in enumerate(sample_variants(base, 3, seed=0)):
         audit = audit_plant(variant.replace(final_time=base.final_time), "matched")
         read = {m.name: m.value for m in audit.monitors}
-        assert read["exogenous residual"] == calibration.unexplained[index]
+        assert read["unexplained residual"] == calibration.unexplained[index]
         assert read["estimate drift"] == calibration.drift[index]
         assert read["input-channel lag"] == calibration.lag_ratio[index]

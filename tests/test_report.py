@@ -102,7 +102,7 @@ def test_build_writes_every_file_and_reports_progress(built):
     assert all(path.stat().st_size > 10_000 for path in build.paths.values())
     assert not build.cached
     started = [line for line in lines if line.endswith("...") and line.startswith("[")]
-    assert len(started) == 10 and started[0].startswith("[1/10]")
+    assert len(started) == 11 and started[0].startswith("[1/11]")
     assert not list(build.paths["html"].parent.glob(".*.tmp"))
 
 
@@ -159,9 +159,9 @@ def test_case_study_figures_match_the_lesson_and_a_fresh_run(built):
         return _value(page, f"plants.{plant}.monitors.{names.index(name)}.value")
 
     assert abs(monitor("matched", "input-channel lag")) < 1e-5
-    assert monitor("matched", "exogenous residual") < 1e-5
+    assert monitor("matched", "unexplained residual") < 1e-5
     assert monitor("hidden", "input-channel lag") == pytest.approx(3.0 * 0.12, rel=0.1)
-    assert monitor("hidden", "exogenous residual") >= 0.97 * 0.08 * 100 / 116 / np.sqrt(2)
+    assert monitor("hidden", "unexplained residual") >= 0.97 * 0.08 * 100 / 116 / np.sqrt(2)
 
 
 def test_screens_and_calibration_are_in_the_report(built):
@@ -172,17 +172,19 @@ def test_screens_and_calibration_are_in_the_report(built):
     assert screens["matched"]["conclusions"] == {"justified": 20}
     assert screens["actuator"]["named"]["1"] == 20
     assert screens["disturbance"]["conclusions"] == {"robust modification needed": 20}
-    assert screens["disturbance"]["named"]["5"] == 20
+    assert screens["disturbance"]["named"]["5"] == 0
+    assert screens["disturbance"]["robust_only"] == 20
     reader = pypdf.PdfReader(build.paths["pdf"])
     text = re.sub(r"\s+", " ", " ".join(page.extract_text() for page in reader.pages))
-    for phrase in ("stated false-alarm bound", "Known relative degree", "Recommended change",
+    for phrase in ("stated false-alarm bound", "Known relative degree", "Recommended changes",
                    "simulation-only evidence", "git commit", "command line", "platform",
                    "backstepping through the actuator"):
         assert phrase in text, phrase
     remedies = build.evidence.data["remedies"]["rows"]
     assert remedies[1]["tau"] == pytest.approx(0.1 / 3.0)
-    # the faster actuator passes the lag rule: only the disturbance is left to name
-    assert remedies[1]["failed_assumptions"] == [5]
+    # the faster actuator passes the lag rule: only the disturbance is left, as Delta
+    assert remedies[1]["failed_assumptions"] == []
+    assert remedies[1]["conclusion"] == "robust modification needed"
 
 
 def test_verdicts_are_the_audits(built):
@@ -190,10 +192,39 @@ def test_verdicts_are_the_audits(built):
     html = build.paths["html"].read_text(encoding="utf-8")
     assert "Matched-model plant:</strong> The adaptive design is justified" in html
     assert "Hidden-actuator plant:</strong> Revise the model class" in html
-    # the lesson's causes: the actuator's lag (assumption 1) and the disturbance (5)
+    # the lesson's causes: the actuator's lag fails assumption 1; the disturbance
+    # d = 0.08 sin 4t is Section 6's Delta, named at its frequency, no assumption
     plants = build.evidence.data["plants"]
     assert plants["matched"]["failed_assumptions"] == []
-    assert plants["hidden"]["failed_assumptions"] == [1, 5]
+    assert plants["hidden"]["failed_assumptions"] == [1]
+    assert any("exogenous input at 4 rad/s" in reason for reason in plants["hidden"]["reasons"])
+    assert len(plants["hidden"]["remedies"]) == len(plants["hidden"]["reasons"])
+    assert 'id="recommendation-hidden"' in html and 'id="recommendation-matched"' not in html
+
+
+def test_truth_screen_meets_its_bars_and_the_readme_shows_it(built):
+    """The plants with known causes: the issue's bars, and the README's table and
+    counts are this run's (a change of the audit that moves a cell shows here)."""
+    build, _, _ = built
+    truth = build.evidence.data["truth"]
+    assert truth["errors"] == 0
+    groups = {g["group"]: g for g in truth["groups"]}
+    assert groups["matched"]["right"] >= 19 and groups["matched"]["judged"] == 20
+    for name in ("lag", "term", "lag+term", "lag+disturbance", "term+disturbance",
+                 "disturbance", "noise"):
+        assert groups[name]["right"] >= 0.95 * groups[name]["judged"], name
+    assert all(not groups[n]["separable"] for n in ("harmonic", "collinear",
+                                                     "constant-reference"))
+    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text(encoding="utf-8")
+    block = readme.split("<!-- truth-screen:")[1].split("<!-- /truth-screen -->")[0]
+    rows = [line.strip().strip("|").split("|") for line in block.splitlines()
+            if line.startswith("| ") and not line.startswith("| group")]
+    shown = [[cell.strip() for cell in row] for row in rows]
+    expected = [[row["group"] + ("" if row["separable"] else " (not separable)"), row["cause"],
+                 *[str(n) if n else "" for n in row["counts"]]] for row in truth["confusion"]]
+    assert shown == expected
+    assert (f"on {truth['count']} plants" in readme and f"Of the {truth['judged']} plants"
+            in readme and f"{truth['right']} get a right verdict" in readme)
 
 
 def test_ultimate_bound_rows_are_delta_bar_over_k(built):
@@ -205,15 +236,18 @@ def test_ultimate_bound_rows_are_delta_bar_over_k(built):
     for index, row in enumerate(rows):
         if row["plant"] != "hidden":
             continue
-        # Independent: one run at this k; the bound assumed before the run is
-        # tau sup|u_c'| (a first-order lag) + |A_d| over the last reference period.
+        # Independent: one run at this k.  The declared bound is the thresholds'
+        # tau_max sup|u_c'| + d_max = 0.033 * 3 + 0.1; the checked radius is the
+        # measured sup|Delta| over the last reference period, Delta = z - u_c + d.
         run = simulate(Configuration(feedback_gain=row["k"]), "hidden")
         tail = run.time >= 20.0 - 4 * np.pi
-        rate = np.gradient(run.commanded_input, run.time)[tail]
-        bar = 0.12 * np.max(np.abs(rate)) + 0.08
+        delta = run.z - run.commanded_input + 0.08 * np.sin(4.0 * run.time)
+        bar = float(np.max(np.abs(delta[tail])))
+        assert row["residual_bound"] == pytest.approx(0.033 * 3.0 + 0.1)
+        assert row["declared_holds"] is (bar <= 0.033 * 3.0 + 0.1)
         assert _value(page, f"ultimate_bound.rows.{index}.radius") == pytest.approx(
             bar / row["k"], rel=1e-3)
-        assert row["measured_residual"] <= bar
+        assert row["measured_residual"] == pytest.approx(bar, rel=1e-3)
         # V falls wherever |e| > rho in the window (V from its definition, central
         # differences); the check is None exactly where no sample lies outside rho.
         late = run.time >= run.time[-1] - window
@@ -446,7 +480,8 @@ def test_failing_experiment_leaves_the_previous_report(built, monkeypatch):
     monkeypatch.setattr(evidence, "STEPS", steps)
     # few variants: the steps before the broken one run again, and need not be long
     with pytest.raises(ExperimentError, match="`tau sweep` failed: FloatingPointError"):
-        build_report(dataclasses.replace(SETTINGS, variants=2), out, fresh=True)
+        build_report(dataclasses.replace(SETTINGS, variants=2, truth_screen=False), out,
+                     fresh=True)
     assert _snapshot(out) == before
     assert sorted(p.name for p in (out / ".cache").iterdir()) == cache_before
 

@@ -84,12 +84,14 @@ claim("x|x| and tanh leave residuals that are small (below 0.1) but not zero (ab
 inside = simulate(Configuration(), "matched")
 outside = simulate(Configuration(unmodeled_coefficient=0.3, unmodeled_term="x^2"), "matched")
 for label, run in (("inside P", inside), ("outside P (+0.3x^2)", outside)):
+    # the audit runs the same plant longer: its window is four reference periods
     audit = audit_plant(run.config, "matched", trajectory=run)
     estimate = ", ".join(f"{v:.3f}" for v in run.theta_hat_final)
     print(f"{label:<20} RMS {rms_tracking_error(run):.5f}  theta_hat(20 s) = ({estimate})  "
-          f"exogenous-residual monitor {audit.identification.unexplained:.4f}")
+          f"unexplained residual {audit.hypotheses.basis_held_out:.4f} (held-out RMS)")
     print(f"{'':<20} {audit.verdict}")
 outside_audit = audit
+found = outside_audit.hypotheses.found("term")
 late = inside.time > 20.0 - 4 * np.pi
 claim("outside P the RMS error is larger than inside",
       rms_tracking_error(outside) > rms_tracking_error(inside),
@@ -97,8 +99,12 @@ claim("outside P the RMS error is larger than inside",
 claim("and biased: over the last reference period its mean is more than five times the "
       "matched plant's", abs(np.mean(outside.error[late])) > 5 * abs(np.mean(inside.error[late])),
       inside=np.mean(inside.error[late]), outside=np.mean(outside.error[late]))
-claim("the audit names assumption 5 (a usable parameterization) and nothing else",
-      outside_audit.failed_assumptions == (5,))
+claim("the audit says revise and names assumption 5 (a usable parameterization) and "
+      "nothing else", outside_audit.conclusion.value == "revise the model class"
+      and outside_audit.failed_assumptions == (5,))
+claim("the term it finds is x^2, with a coefficient within 2 % of the true 0.3",
+      found is not None and found.label == "x^2" and abs(found.coefficients[0] - 0.3) < 0.006,
+      coefficient=found.coefficients[0] if found else None)
 claim("the residual does work in the Lyapunov budget (|int e Delta dt| above 1e-3)",
       abs(outside_audit.budget.residual_work) > 1e-3,
       residual_work=outside_audit.budget.residual_work)
@@ -119,8 +125,11 @@ plt.show()
 # the work. The error is larger and biased, though, and the estimates settle where
 # they trade the $x^2$ term off against $x$ and $x^3$ along this trajectory. The
 # audit of notebook 08 gives the plant away: identifying the plant in the loop leaves
-# a part of $\dot x$ that no coefficient of $x$ and $x^3$ explains, and the verdict
-# names a term outside the model (assumption 5, a usable parameterization). The
+# a part of $\dot x$ that no coefficient of $x$ and $x^3$ explains, and of the
+# candidate explanations it compares (a lag in the input, an exogenous input, and
+# each function of $x$ outside the basis) one function, $x^2$, explains it on
+# reference periods the fit did not see. The verdict is "revise the model class": it
+# names the term with its coefficient, and assumption 5 (a usable parameterization). The
 # Lyapunov budget of Section 4 shows why: $V(0) - V(T)$ no longer equals
 # $\int k e^2\,dt$, because the residual does work. Nothing in the tracking plot alone
 # would have told you.

@@ -204,7 +204,8 @@ for i, k in enumerate(gains):
 k_audits = {3.0: audit_plant(scenario="hidden", trajectory=case.hidden),
             100.0: audit_plant(Configuration(feedback_gain=100.0), "hidden")}
 for k, audit in k_audits.items():
-    print(f"hidden plant, k = {k:>3.0f}: online k tau_hat {audit.identification.lag_ratio:.3g}, "
+    k_tau_hat = audit.answers[5].evidence["k_tau_identified"]
+    print(f"hidden plant, k = {k:>3.0f}: online k tau_hat {k_tau_hat:.3g}, "
           f"peak |u_c| {audit.answers[5].evidence['peak_command']:.1f}, residual's work "
           f"int e Delta dt = {audit.budget.residual_work:.3g}, verdict: {audit.conclusion.value}")
 low_k, high_k = k_audits[3.0], k_audits[100.0]
@@ -214,8 +215,8 @@ claim("at k = 100 the hidden plant's steady-state peak error is within 0.001 of 
       hidden=k_results["hidden"].steady_state_error[-1],
       matched=k_results["matched"].steady_state_error[-1])
 claim("its online k tau_hat grows with k as k tau does (within 10 % of 100 x 0.12 = 12)",
-      abs(high_k.identification.lag_ratio / 12 - 1) < 0.1,
-      k_tau_hat=high_k.identification.lag_ratio)
+      abs(high_k.answers[5].evidence["k_tau_identified"] / 12 - 1) < 0.1,
+      k_tau_hat=high_k.answers[5].evidence["k_tau_identified"])
 claim("the command peaks above 20", high_k.answers[5].evidence["peak_command"] > 20,
       peak=high_k.answers[5].evidence["peak_command"])
 claim("the verdict at k = 100 is still 'revise the model class'",
@@ -374,11 +375,11 @@ modified = {}
 for name, changes in variants.items():
     audit = audit_plant(Configuration(gamma1=64.0, gamma2=24.0, **changes), "hidden")
     run = audit.trajectory
+    k_tau_hat = audit.answers[5].evidence["k_tau_identified"]
     modified[name] = (np.nanmax(np.abs(run.theta_hat)), rms_tracking_error(run),
-                      audit.identification.lag_ratio / audit.thresholds.bandwidth_ratio,
-                      audit.conclusion.value)
+                      k_tau_hat / audit.thresholds.bandwidth_ratio, audit.conclusion.value)
     print(f"{name:<30} {modified[name][0]:>14.3f} {modified[name][1]:>8.4f} "
-          f"{audit.identification.lag_ratio:>10.3f} {audit.conclusion.value:>24}")
+          f"{k_tau_hat:>10.3f} {audit.conclusion.value:>24}")
 cut = 1 - modified["leakage 1.0"][0] / modified["none"][0]
 ratios = [v[2] for v in modified.values()]
 claim(f"strong leakage cuts the largest estimate by {100 * cut:.0f} %", 0.2 < cut < 0.35,
@@ -395,9 +396,8 @@ claim(f"in every variant the online k tau_hat is {min(ratios):.1f} to {max(ratio
 # strong leakage by about a quarter (the claim above gives the figure). The
 # e-modification at this setting changes little. In every variant the lag monitor
 # still reads the actuator (the claim gives the range against the rule) and the
-# verdict stays *revise*. The actuator
-# and the disturbance are still outside the model class, and no change to the
-# adaptive law puts them in.
+# verdict stays *revise*. The actuator is still outside the model class (and the
+# disturbance still in $\Delta$), and no change to the adaptive law puts it in.
 #
 # ## 5. Hybrid architectures allocate uncertainty to mechanisms
 #

@@ -8,8 +8,10 @@ says where it comes from:
 * **online** -- computable by a running loop from what the controller has (the
   measured state, its own command, the reference, the estimates).  These are the
   monitors of :mod:`adaptive_audit.monitors`: the input channel's lag ``k tau_hat``,
-  the exogenous residual that neither the basis nor a lag explains, the
-  estimates' drift, and the excitation.  **The verdict rests on these.**
+  the residual the basis leaves (held out), the estimates' drift, and the
+  excitations; and the comparison of what explains that residual
+  (:func:`~adaptive_audit.monitors.compare_hypotheses`).  **The verdict rests on
+  these.**
 * **simulation only** -- needs what only a simulation knows (the true ``theta``,
   the actuator state ``z``, ``tau``, ``d``): the Lyapunov budget of Section 4,
   ``sup |Delta|``, the true ``k tau``.  They explain the verdict; they do not
@@ -17,21 +19,28 @@ says where it comes from:
 
 The verdict (:class:`Verdict`) names the assumption that failed:
 
-* *revise the model class* -- the input channel has a lag (Section 3, assumption 1:
-  an actuator state raises the relative degree), the state left the stated domain
-  or the command the actuator's range (assumption 8), or the loop was not exciting
-  enough to test the model at all;
-* *robust modification needed* -- the structure holds, but an exogenous input
-  (a disturbance, sensor noise, a term outside the basis) is present: the exact
-  cancellation of Section 4 no longer proves convergence, and the design is
-  defensible only with a stated residual bound and a robust modification
-  (Section 5; Ioannou and Sun, 1996, Ch. 8);
-* *justified* -- no online monitor flags.
+* *revise the model class* -- an assumption of Section 3 failed, and the reasons
+  name it: a lag in the input channel (assumption 1: an actuator state raises the
+  relative degree), a function of ``x`` outside the basis with its best-matching
+  shape (assumption 5), the state outside the stated domain or the command
+  outside the actuator's range (assumption 8);
+* *inconclusive* -- the run cannot decide: the reference does not excite the
+  basis (the verdict names the direction it misses and a reference that would
+  excite it), a lag cannot be told from the basis, or the residual is periodic at
+  the reference's harmonics, where Section 8 says an input and a structure read
+  the same;
+* *robust modification needed* -- the structure holds, but an exogenous input (a
+  disturbance, sensor noise) is present: Section 6's ``Delta``, no failed
+  assumption; the design is defensible only with a stated residual bound and a
+  robust modification (Section 5; Ioannou and Sun, 1996, Ch. 8);
+* *justified* -- none of these.
 
 The package's modules: :mod:`.findings` (the questions, the assumptions, the
 verdict and what an audit holds), :mod:`.thresholds` (what it judges against),
 :mod:`.budget` (Section 4's identity term by term), :mod:`.plant`
-(:func:`audit_plant`) and :mod:`.screens` (audits of randomized plants).
+(:func:`audit_plant`), :mod:`.screens` (audits of randomized plants) and
+:mod:`.truth` (the audit of plants whose cause is known, judged against a truth
+file written before it ran).
 """
 
 from adaptive_audit.audit.budget import LyapunovBudget, lyapunov_budget
@@ -46,7 +55,9 @@ from adaptive_audit.audit.findings import (
 from adaptive_audit.audit.plant import audit_plant
 from adaptive_audit.audit.screens import SCREENS, ScreenRow, screen_audit
 from adaptive_audit.audit.thresholds import AuditThresholds
+from adaptive_audit.audit.truth import TruthScreen, judge, load_truth, screen_truth
 
 __all__ = ["AuditThresholds", "MonitorReading", "AuditAnswer", "StructuralAudit", "Verdict",
            "QUESTIONS", "ASSUMPTIONS", "SCREENS", "ScreenRow", "LyapunovBudget",
-           "audit_plant", "lyapunov_budget", "screen_audit"]
+           "audit_plant", "lyapunov_budget", "screen_audit", "TruthScreen", "judge",
+           "load_truth", "screen_truth"]

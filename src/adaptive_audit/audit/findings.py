@@ -16,6 +16,7 @@ from adaptive_audit.audit.thresholds import AuditThresholds
 from adaptive_audit.configuration import Configuration, Scenario
 from adaptive_audit.formatting import rounded
 from adaptive_audit.monitors import PlantIdentification
+from adaptive_audit.monitors.hypotheses import HypothesisComparison
 from adaptive_audit.simulate import Trajectory
 
 __all__ = ["QUESTIONS", "ASSUMPTIONS", "Verdict", "MonitorReading", "AuditAnswer",
@@ -56,11 +57,23 @@ ASSUMPTIONS = (
 
 
 class Verdict(enum.StrEnum):
-    """The audit's conclusion for one plant."""
+    """The audit's conclusion for one plant.
+
+    * ``JUSTIFIED``: no residual is material, the loop excites the basis and a lag
+      can be told from it (what the run cannot see is in ``limitations``);
+    * ``ROBUST``: the structure holds, but an exogenous input (Section 6's
+      ``Delta``) is present; no assumption failed, the proof needs a residual bound
+      and a robust modification;
+    * ``REVISE``: an assumption of Section 3 failed, and the reasons name it;
+    * ``INCONCLUSIVE``: the run cannot decide (not exciting enough, or causes that
+      Section 8 says online data cannot separate); the reasons say what is missing
+      and what reference would decide.
+    """
 
     JUSTIFIED = "justified"
     ROBUST = "robust modification needed"
     REVISE = "revise the model class"
+    INCONCLUSIVE = "inconclusive"
 
 
 
@@ -114,19 +127,29 @@ class StructuralAudit:
     simulation_evidence: tuple[MonitorReading, ...]
     trajectory: Trajectory = field(repr=False)
     notes: tuple[str, ...] = ()
+    hypotheses: HypothesisComparison | None = None
+    exogenous: tuple[str, ...] = ()
+    limitations: tuple[str, ...] = ()
+    #: One remedy per reason, in the reasons' order.
+    remedies: tuple[str, ...] = ()
 
     @property
     def justified(self) -> bool:
-        """Whether no online monitor flagged."""
+        """Whether the verdict is ``JUSTIFIED``."""
         return self.conclusion is Verdict.JUSTIFIED
 
     @property
     def verdict(self) -> str:
         """One sentence: the conclusion and why."""
         if self.conclusion is Verdict.JUSTIFIED:
-            return "The adaptive design is justified for this plant: no online monitor flags."
+            return ("The adaptive design is justified for this plant: the basis leaves no "
+                    "material residual, the run excites the basis, and a lag can be told "
+                    "from it (what this run cannot see, such as an input at the "
+                    "reference's own frequency, is listed in its limitations: Section 8).")
         if self.conclusion is Verdict.ROBUST:
             return ("The model class holds, but " + "; ".join(self.reasons)
                     + ": the design needs a stated residual bound and a robust modification "
-                    "(Section 5).")
+                    "(Sections 5 and 6).")
+        if self.conclusion is Verdict.INCONCLUSIVE:
+            return "Inconclusive: " + "; ".join(self.reasons) + "."
         return "Revise the model class: " + "; ".join(self.reasons) + "."

@@ -43,8 +43,8 @@ def screen_audit(kind: str, count: int = 20, seed: int = 1,
     The variants are drawn as for the calibration
     (:func:`adaptive_audit.monitors.sample_variants`) but with another ``seed``, so
     that the screen tests the thresholds on plants they were not fitted to.  In
-    the ``actuator`` and ``both`` screens ``tau`` is drawn from ``[0.05, 0.3]`` s,
-    so that ``k tau > 0.1`` at the lesson's ``k = 3``.
+    the ``actuator`` and ``both`` screens ``k tau`` is drawn from ``[0.15, 0.9]``
+    (``tau = (k tau) / k`` at the variant's own gain), above the fast-actuator rule.
 
     Raises
     ------
@@ -60,15 +60,15 @@ def screen_audit(kind: str, count: int = 20, seed: int = 1,
     variants = sample_variants(base, count, seed, ranges)  # type: ignore[arg-type]
     if scenario is Scenario.HIDDEN:
         rng = np.random.default_rng(seed + 1000)
-        variants = [v.replace(actuator_time_constant=float(rng.uniform(0.05, 0.3)))
-                    for v in variants]
+        variants = [v.replace(actuator_time_constant=float(rng.uniform(0.15, 0.9))
+                              / v.feedback_gain) for v in variants]
     rows = []
     for variant, run in zip(variants, run_variants(variants, scenario, base.final_time)):
         audit = audit_plant(scenario=scenario, thresholds=thresholds, trajectory=run)
         rows.append(ScreenRow(
             {name: getattr(variant, name) for name in
              ("x0", "reference_amplitude", "reference_frequency", "theta1", "theta2",
-              "noise_amplitude", "actuator_time_constant")},
+              "noise_amplitude", "feedback_gain", "actuator_time_constant")},
             audit.conclusion, audit.failed_assumptions,
             {m.name: m.value for m in audit.monitors},
             variant.feedback_gain * variant.actuator_time_constant

@@ -1,13 +1,12 @@
 """Notebook 09's explorer: tau, Gamma, k and the disturbance, with the online monitors lit.
 
 One controller drives the plant chosen (matched, or with the hidden actuator
-``tau z' = -z + u_c``) under the disturbance ``d = A_d sin 4t``.  The audit's four
-online monitors (:func:`adaptive_audit.monitors.identify_plant` and
-:func:`~adaptive_audit.monitors.estimate_drift` over one reference period, judged
-against :class:`adaptive_audit.AuditThresholds`) are drawn as bars of
-``value / threshold`` (``threshold / value`` for the excitation, which flags when
-low), red when they flag: the lag names the actuator, the exogenous residual names
-the disturbance.
+``tau z' = -z + u_c``) under the disturbance ``d = A_d sin 4t``.  The audit
+(:func:`adaptive_audit.audit_plant`, over its window of four reference periods,
+against :class:`adaptive_audit.AuditThresholds`) is run on each setting; its online
+monitors are drawn as bars of ``value / threshold`` (``threshold / value`` for the
+excitations, which flag when low), red when they flag, and its verdict is the
+title: the lag names the actuator, the disturbance is an exogenous input.
 """
 
 from __future__ import annotations
@@ -19,27 +18,30 @@ from typing import Any
 
 import numpy as np
 
-from adaptive_audit.audit import AuditThresholds
+from adaptive_audit.audit import AuditThresholds, StructuralAudit, audit_plant
 from adaptive_audit.configuration import Configuration
 from adaptive_audit.explorers.base import Choice, Control, Explorer, fit_limits
-from adaptive_audit.monitors import estimate_drift, identify_plant
+from adaptive_audit.monitors import audit_horizon
 from adaptive_audit.simulate import Trajectory, simulate
 
 __all__ = ["CASE_STUDY_BASE", "MONITORS", "CaseStudyResult", "MonitorLamp",
            "case_study_explorer", "monitor_lamps"]
 
-#: The run every setting starts from: the lesson's 20 s case study on a 5 ms grid
-#: (the monitors read the same values there as on the lesson's 1 ms grid).
+#: The run every setting starts from: the lesson's case study on a 5 ms grid, as long
+#: as the audit's window needs (settling and four periods of the 0.5 rad/s reference).
 CASE_STUDY_BASE = Configuration(dt=0.005)
+CASE_STUDY_BASE = CASE_STUDY_BASE.replace(final_time=audit_horizon(CASE_STUDY_BASE))
 
-#: The monitors in the order drawn (top to bottom).
-MONITORS = ("input-channel lag", "exogenous residual", "estimate drift", "excitation")
+#: The monitors in the order drawn (top to bottom), as the audit names them.
+MONITORS = ("input-channel lag", "unexplained residual", "estimate drift", "excitation",
+            "lag excitation")
 
 PROMPT = """**Predict, then check.** The audit's online monitors see only $x$, $u_c$ and $r$.
 Each bar is a monitor's reading over its threshold; a bar past 1 is red: it flags.
 
 1. *Predict:* on the `matched` plant with $A_d = 0$, which monitors flag? Now raise
-   the disturbance $A_d$: which one lights up, the lag or the exogenous residual?
+   the disturbance $A_d$: which one lights up, the lag or the unexplained residual,
+   and what does the verdict (the title) call it?
 2. *Predict:* switch to the `hidden` plant and set $A_d = 0$. Which monitor names the
    actuator? Move $\\tau$ and $k$: the lag monitor reads $k\\hat\\tau$; where does it
    cross the fast-actuator rule $k\\tau \\le 0.1$?
@@ -59,35 +61,29 @@ class MonitorLamp:
     flagged: bool
 
 
-def monitor_lamps(run: Trajectory,
-                  thresholds: AuditThresholds | None = None) -> tuple[MonitorLamp, ...]:
-    """The four online monitors of ``run`` against ``thresholds``, as the audit reads them.
+def monitor_lamps(audit: StructuralAudit) -> tuple[MonitorLamp, ...]:
+    """The audit's online monitors as lamps, in the order of :data:`MONITORS`.
 
-    The rules are those of :func:`adaptive_audit.audit_plant`: the lag ``k tau_hat``,
-    the exogenous residual and the drift flag above their thresholds, the excitation
-    below its own; a reading that is NaN (a diverged run) flags.
+    The flag is the audit's own; the ratio puts every reading on one axis: ``value /
+    threshold`` for the monitors that flag when high, ``threshold / value`` for the
+    excitations, which flag when low (a NaN reading stays NaN).
     """
-    limits = thresholds or AuditThresholds()
-    ident = identify_plant(run, window=limits.window, settling=limits.settling_time)
-    drift = estimate_drift(run, ident.start)
-    readings = ((ident.lag_ratio, limits.bandwidth_ratio, True),
-                (ident.unexplained, limits.unexplained_residual, True),
-                (drift, limits.drift, True),
-                (ident.excitation, limits.excitation, False))
+    readings = {m.name: m for m in audit.monitors}
     lamps = []
-    for name, (value, threshold, above) in zip(MONITORS, readings):
-        flagged = (not value <= threshold) if above else (not value >= threshold)
-        # ratio > 1 flags in both directions; a NaN reading stays NaN
-        ratio = abs(value) / threshold if above else (
-            threshold / value if value > 0 else math.inf)
-        lamps.append(MonitorLamp(name, float(value), float(threshold), float(ratio),
-                                 bool(flagged)))
+    for name in MONITORS:
+        m = readings[name]
+        high = name not in ("excitation", "lag excitation")
+        ratio = abs(m.value) / m.threshold if high else (
+            m.threshold / m.value if m.value > 0 else math.inf)
+        lamps.append(MonitorLamp(name, float(m.value), float(m.threshold), float(ratio),
+                                 bool(m.flagged)))
     return tuple(lamps)
 
 
 @dataclass(frozen=True, eq=False)
 class CaseStudyResult:
     run: Trajectory
+    audit: StructuralAudit
     lamps: tuple[MonitorLamp, ...]
 
 
@@ -102,8 +98,10 @@ def configuration(values: Mapping[str, Any]) -> Configuration:
 
 
 def _compute(values: Mapping[str, Any]) -> CaseStudyResult:
-    run = simulate(configuration(values), values["plant"])
-    return CaseStudyResult(run, monitor_lamps(run))
+    cfg = configuration(values)
+    run = simulate(cfg, values["plant"])
+    audit = audit_plant(cfg, values["plant"], thresholds=AuditThresholds(), trajectory=run)
+    return CaseStudyResult(run, audit, monitor_lamps(audit))
 
 
 _RANGE = (1e-2, 1e2)  # the bars' axis: readings from a hundredth to a hundred thresholds
@@ -173,7 +171,8 @@ def _redraw(artists: _Artists, result: CaseStudyResult) -> None:
     state = f", diverged at {run.divergence_time:.1f} s" if run.diverged else ""
     top.set_title(f"{plant}, A_d = {cfg.disturbance_amplitude:g}, k = {cfg.feedback_gain:g}"
                   f"{state}", fontsize="medium")
-    bottom.set_title(f"Gamma = diag({cfg.gamma1:g}, {cfg.gamma2:g})", fontsize="medium")
+    bottom.set_title(f"Gamma = diag({cfg.gamma1:g}, {cfg.gamma2:g}); audit: "
+                     f"{result.audit.conclusion.value}", fontsize="medium")
     fit_limits(top, run.reference, run.x)
     fit_limits(bottom, run.theta_hat, cfg.theta1, cfg.theta2)
 

@@ -1,14 +1,13 @@
 """Online monitors of the model class: what a running loop can measure (Sections 10, 11).
 
-The audit needs to tell apart three things that all make the tracking error
+The audit needs to tell apart four things that all make the tracking error
 nonzero: the estimates' own error (the adaptive loop is still learning), an
-unmodelled *dynamic* in the input channel (the hidden actuator of Section 11), and
-an *exogenous* input outside the model (a disturbance, sensor noise, a term outside
-the basis).  :mod:`.identification` fits the plant's own equation in the loop, from
-measured signals only, and reads the lag, the exogenous residual, the drift and the
-excitation from it; :mod:`.hypotheses` compares the lag, state-term and exogenous
-explanations of what the basis leaves, by cross-validation over reference periods;
-:mod:`.calibration` sets the thresholds on randomized matched
+unmodelled *dynamic* in the input channel (the hidden actuator of Section 11),
+a *term outside the basis* (a function of the state the model lacks), and an
+*exogenous* input (a disturbance, sensor noise).  :mod:`.identification` fits the
+plant's own equation in the loop, from measured signals only; :mod:`.hypotheses`
+compares the lag, state-term and exogenous explanations of what it leaves by
+cross-validation; :mod:`.calibration` sets the thresholds on randomized matched
 plants, with a stated false-alarm rate.
 """
 
@@ -25,14 +24,16 @@ from adaptive_audit.monitors.hypotheses import (
     Candidate,
     HypothesisComparison,
     compare_hypotheses,
-    comparison_window,
 )
 from adaptive_audit.monitors.identification import (
+    CONSTANT_REFERENCE_WINDOW,
     FILTER_BANDWIDTH,
+    PERIODS,
     SETTLING_TIME,
     PlantIdentification,
     audit_horizon,
     causal_filter,
+    default_window,
     estimate_drift,
     filtered_prediction_error,
     identify_plant,
@@ -44,7 +45,9 @@ __all__ = [
     "Candidate",
     "HypothesisComparison",
     "compare_hypotheses",
-    "comparison_window",
+    "CONSTANT_REFERENCE_WINDOW",
+    "PERIODS",
+    "default_window",
     "FILTER_BANDWIDTH",
     "SETTLING_TIME",
     "PlantIdentification",

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from adaptive_audit.configuration import Configuration, Scenario
+from adaptive_audit.monitors.hypotheses import compare_hypotheses
 from adaptive_audit.monitors.identification import (
     audit_horizon,
     estimate_drift,
@@ -34,27 +35,37 @@ class VariantRanges:
 
     Uniform draws; every variant stays inside the model class unless the screen
     adds an actuator or a disturbance.  ``noise`` is the sensor-noise RMS range.
+    ``theta1`` stays away from 0, where a lag cannot be told from ``theta1 x``
+    under a one-frequency reference (the audit says "inconclusive" there), and
+    ``x0`` and ``feedback_gain`` keep the start-up command ``r'(0) - k e(0)`` inside
+    the default actuator limit.
     """
 
     x0: tuple[float, float] = (-0.5, 0.5)
-    reference_amplitude: tuple[float, float] = (0.3, 1.0)
-    reference_frequency: tuple[float, float] = (0.3, 1.0)
-    theta1: tuple[float, float] = (0.5, 1.2)
-    theta2: tuple[float, float] = (-0.6, -0.2)
+    reference_amplitude: tuple[float, float] = (0.3, 1.2)
+    reference_frequency: tuple[float, float] = (0.3, 1.2)
+    theta1: tuple[float, float] = (0.3, 1.5)
+    theta2: tuple[float, float] = (-0.8, 0.4)
     noise_amplitude: tuple[float, float] = (0.0, 0.002)
+    feedback_gain: tuple[float, float] = (1.5, 5.0)
 
     def __post_init__(self) -> None:
-        for name in ("x0", "reference_amplitude", "reference_frequency", "theta1", "theta2",
-                     "noise_amplitude"):
+        for name in _DRAWN:
             low, high = getattr(self, name)
             if not (math.isfinite(low) and math.isfinite(high) and low <= high):
                 raise ValueError(f"range `{name}` must be two finite numbers, low <= high; "
                                  f"got {(low, high)!r}.")
-        if self.reference_frequency[0] <= 0 or self.reference_amplitude[0] <= 0:
-            raise ValueError("the reference's amplitude and frequency ranges must be positive.")
+        if self.reference_frequency[0] <= 0 or self.reference_amplitude[0] <= 0 or \
+                self.feedback_gain[0] <= 0:
+            raise ValueError("the reference's amplitude and frequency ranges and the gain's "
+                             "must be positive.")
         if self.noise_amplitude[0] < 0:
             raise ValueError("the noise range must be >= 0.")
 
+
+#: The parameters a variant draws, in the order it draws them.
+_DRAWN = ("x0", "reference_amplitude", "reference_frequency", "theta1", "theta2",
+          "noise_amplitude", "feedback_gain")
 
 #: Noise realizations a variant's seed is drawn from (uniformly, independently of the
 #: other draws).
@@ -79,9 +90,7 @@ def sample_variants(config: Configuration, count: int, seed: int,
     noise_seeds = np.random.default_rng([seed, 1]).integers(0, _NOISE_SEEDS, count)
     variants = []
     for index in range(count):
-        draw = {name: float(rng.uniform(*getattr(bounds, name)))
-                for name in ("x0", "reference_amplitude", "reference_frequency", "theta1",
-                             "theta2", "noise_amplitude")}
+        draw = {name: float(rng.uniform(*getattr(bounds, name))) for name in _DRAWN}
         variants.append(config.replace(noise_seed=int(noise_seeds[index]), **draw, **changes))
     return variants
 
@@ -190,13 +199,11 @@ def calibrate_monitors(config: Configuration | None = None, *, count: int = 20,
     base = (config or Configuration()).replace(disturbance_amplitude=0.0)
     variants = sample_variants(base, count, seed, ranges)
     runs = run_variants(variants, Scenario.MATCHED, base.final_time)
-    readings = [identify_plant(run) for run in runs]
-    drifts = [estimate_drift(run, reading.start) for run, reading in zip(runs, readings)]
-    unexplained = tuple(r.unexplained for r in readings)
-    lag = tuple(r.lag_ratio for r in readings)
-    rows = tuple({name: getattr(v, name) for name in
-                  ("x0", "reference_amplitude", "reference_frequency", "theta1", "theta2",
-                   "noise_amplitude")} for v in variants)
+    readings = [_read(run) for run in runs]
+    unexplained = tuple(r[0] for r in readings)
+    drifts = [r[1] for r in readings]
+    lag = tuple(r[2] for r in readings)
+    rows = tuple({name: getattr(v, name) for name in _DRAWN} for v in variants)
     for index, values in enumerate(zip(unexplained, drifts, lag)):
         # a missing value cannot be left out: 1/(n+1) counts every variant, and the
         # audit flags a non-finite reading
@@ -209,6 +216,17 @@ def calibrate_monitors(config: Configuration | None = None, *, count: int = 20,
         count, seed, float(margin), ranges or VariantRanges(), unexplained, tuple(drifts),
         lag, margin * float(np.nanmax(unexplained)), margin * float(np.nanmax(drifts)),
         margin * float(np.nanmax(np.abs(lag))), 1.0 / (count + 1), rows)
+
+
+def _read(run: Trajectory) -> tuple[float, float, float]:
+    """The residual, drift and ``k tau_hat`` readings the audit takes of ``run``."""
+    reading = identify_plant(run)
+    drift = estimate_drift(run, reading.start)
+    if run.diverged or not np.all(np.isfinite(run.x)):
+        return math.nan, drift, math.nan
+    # material=inf: the readings only, no selection
+    compared = compare_hypotheses(run, material=math.inf)
+    return compared.basis_held_out, drift, run.config.feedback_gain * compared.tau_hat
 
 
 def calibrated(thresholds: object, calibration: MonitorCalibration) -> object:

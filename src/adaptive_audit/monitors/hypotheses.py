@@ -16,7 +16,9 @@ state-variable filter ``F(s) = lambda^2/(s + lambda)^2`` of
 
     F (x' - u_c) = theta^T F phi(x) + sum_j beta_j F h_j + F w,              (H)
 
-where each hypothesis adds its own columns ``h_j``: ``-u_c'`` for a lag, a
+where each hypothesis adds its own columns ``h_j``: ``-s/(tau s + 1) u_c`` for a lag
+(coefficient ``tau``, the column built with the ``tau`` that best explains the target
+with the basis, searched on a grid and refined), a
 candidate ``psi(x)`` from a dictionary of even and odd shapes for a term outside
 the basis (:data:`~adaptive_audit.models.BASIS_FUNCTIONS` less the basis), a
 sinusoid ``sin, cos (nu t)`` at a frequency found in the residual's spectrum for an
@@ -31,7 +33,8 @@ of terms tried.
 Forward selection: starting from the basis, the candidate that most lowers the
 held-out RMS is added while it lowers it by at least :data:`IMPROVEMENT`, until
 the held-out RMS is below the material level (the calibrated threshold).  Among
-candidates whose held-out RMS lies within :data:`PARSIMONY` of the best, a
+candidates that improve enough and whose held-out RMS lies within
+:data:`PARSIMONY` of the best, a
 one-column structural explanation (a lag, a term in ``x``) is preferred to a
 sinusoid pair, and a sinusoid pair to the six columns of a free periodic input.
 
@@ -51,29 +54,31 @@ residual at all: no test on this data can see it.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from adaptive_audit.models import BASIS_FUNCTIONS, regressor
 from adaptive_audit.monitors.identification import (
     FILTER_BANDWIDTH,
+    PERIODS,
     SETTLING_TIME,
     causal_filter,
     monitor_window,
 )
 from adaptive_audit.simulate import Trajectory
 
-__all__ = ["PERIODS", "CONSTANT_REFERENCE_WINDOW", "comparison_window", "IMPROVEMENT",
-           "PARSIMONY", "HARMONICS", "Candidate", "HypothesisComparison", "compare_hypotheses"]
+__all__ = ["IMPROVEMENT", "PARSIMONY", "HARMONICS", "Candidate", "HypothesisComparison",
+           "compare_hypotheses"]
 
-#: Reference periods the comparison's window spans, one cross-validation fold each.
-#: Over one period an input at a nearby frequency is nearly a function of the
-#: reference and reads as a lag; over several it decorrelates.
-PERIODS = 4
+#: The longest lag [s] the comparison searches for, and its grid's size.
+_LONGEST_LAG = 20.0
+_LAG_GRID = 40
 
-#: The window [s] under a constant reference (no period to count).
-CONSTANT_REFERENCE_WINDOW = 40.0
+#: How far [frequency bins of the window] from a harmonic of the reference the
+#: residual's spectral peak is looked for, and the closest a refined sinusoid may be.
+_NEAR = 0.75
+_CLOSEST = 0.25
 
 #: A candidate is added only if it lowers the held-out RMS by this fraction.
 IMPROVEMENT = 0.1
@@ -104,7 +109,8 @@ class Candidate:
     held_out : float
         Held-out RMS [x/s] of the model with this term added.
     coefficients : tuple of float
-        Its fitted coefficients over the whole window (``tau_hat`` [s] for a lag).
+        Its coefficients in the final model, fitted jointly with the basis and the
+        other selected candidates over the whole window (``tau_hat`` [s] for a lag).
     frequency : float
         The sinusoid's frequency [rad/s] (NaN for other kinds).
     """
@@ -138,17 +144,30 @@ class HypothesisComparison:
         ``tau_hat`` [s] when a lag fits only with ``tau < 0`` (physically impossible:
         the candidate is rejected), else NaN.
     lag_fit : float
-        ``tau_hat`` [s] of the basis-and-lag fit over the whole window, whether or
-        not the residual is material (what a plant without a lag reads).
+        ``tau_hat`` [s] of the first-order fit, the basis and ``-tau u_c'`` over the
+        whole window, whether or not the residual is material: what a plant without
+        a lag reads (a selected lag's own ``tau_hat`` is the exact fit's, in its
+        :class:`Candidate`).
+    lag_blind : float
+        The shortest lag [s] that would leave a material held-out residual once the
+        basis has absorbed what it can of it, to first order: ``material`` over the
+        held-out RMS the basis leaves of the unit column ``-u_c'``.  A lag shorter
+        than this is not seen in the residual (only in :attr:`tau_hat`); infinite
+        when the basis absorbs the column entirely.
+    lag_exact : float
+        ``tau_hat`` [s] of the exact lag fitted with the final model (NaN when no
+        positive lag fits).
     lag_held_out : float
-        Held-out RMS [x/s] of the final model with the lag added (NaN when
-        ``lag_fit <= 0``): a lag that lowers ``held_out`` by :data:`IMPROVEMENT` is
-        real even where the residual is below the material level.
+        Held-out RMS [x/s] of the final model with the lag added, fitted exactly
+        (NaN when no positive lag fits): a lag that lowers ``held_out`` by
+        :data:`IMPROVEMENT` is real even where the residual is below the material
+        level.
     excitation : float
         Smallest eigenvalue of the normalised correlation matrix of the instrumented
         basis columns (0 to 1).
     lag_excitation : float
-        The same with the lag column added: how well a lag can be told from the basis.
+        The same with the first-order lag column ``-u_c'`` added: how well a lag can be
+        told from the basis.
     weakest_direction : tuple of float
         The unit vector over the basis with the smallest eigenvalue.
     lag_weakest_direction : tuple of float
@@ -166,6 +185,8 @@ class HypothesisComparison:
     tried: tuple[Candidate, ...]
     negative_lag: float
     lag_fit: float
+    lag_blind: float
+    lag_exact: float
     lag_held_out: float
     excitation: float
     lag_excitation: float
@@ -177,12 +198,26 @@ class HypothesisComparison:
         """The selected candidate of ``kind``, or None."""
         return next((c for c in self.selected if c.kind == kind), None)
 
+    @property
+    def lag_explains(self) -> bool:
+        """Whether a lag is selected, or lowers the final held-out RMS by
+        :data:`IMPROVEMENT` (real even where the residual is below the material level)."""
+        return self.found("lag") is not None or \
+            self.lag_held_out <= (1 - IMPROVEMENT) * self.held_out
 
-def comparison_window(config) -> float:
-    """The comparison's window [s]: :data:`PERIODS` reference periods, or
-    :data:`CONSTANT_REFERENCE_WINDOW` under a constant reference."""
-    omega = config.reference_frequency
-    return PERIODS * 2 * math.pi / omega if omega > 0 else CONSTANT_REFERENCE_WINDOW
+    @property
+    def tau_hat(self) -> float:
+        """The lag [s] the comparison stands behind.
+
+        A selected lag's ``tau_hat``; else the exact fit's where the lag explains
+        part of the residual out of sample (:attr:`lag_explains`); else the
+        first-order fit :attr:`lag_fit`, what a plant without a lag reads (an exact
+        fit there would chase noise).
+        """
+        lag = self.found("lag")
+        if lag is not None:
+            return lag.coefficients[0]
+        return self.lag_exact if self.lag_explains else self.lag_fit
 
 
 def _fit(columns: np.ndarray, instruments: np.ndarray, target: np.ndarray) -> np.ndarray:
@@ -217,7 +252,8 @@ def _excitation(columns: np.ndarray, instruments: np.ndarray) -> tuple[float, np
 
 def compare_hypotheses(run: Trajectory, *, material: float,
                        settling: float = SETTLING_TIME,
-                       bandwidth: float = FILTER_BANDWIDTH) -> HypothesisComparison:
+                       bandwidth: float = FILTER_BANDWIDTH,
+                       window: float | None = None) -> HypothesisComparison:
     """Compare the lag, state-term and exogenous hypotheses on ``run``'s online signals.
 
     Uses the measured state ``x + n``, the command ``u_c`` and the reference ``r``
@@ -226,21 +262,40 @@ def compare_hypotheses(run: Trajectory, *, material: float,
     Parameters
     ----------
     run : Trajectory
-        At least ``settling`` plus :func:`comparison_window` long.
+        At least ``settling`` plus the monitors' window
+        (:func:`~adaptive_audit.monitors.identification.default_window`) long.
     material : float
         Held-out RMS [x/s] below which the residual is immaterial and selection
         stops (the calibrated threshold).
     settling, bandwidth : float
         Earliest start of the window [s]; ``lambda`` of the filter [rad/s].
+    window : float, optional
+        The window [s]; the monitors' default when omitted.  It is split into as many
+        folds as it holds whole reference periods (at least two; :data:`PERIODS`
+        under a constant reference).
+
+    Raises
+    ------
+    ValueError
+        If the run is too short for the window, or the window holds less than two
+        reference periods.
 
     Returns
     -------
     HypothesisComparison
     """
+    from scipy.optimize import minimize_scalar  # here: scipy loads slowly, and
+    from scipy.signal import lfilter  # importing the package should not pay for it
+
     cfg = run.config
     start, end = monitor_window(cfg, end=float(run.time[-1]), settling=settling,
-                                window=comparison_window(cfg))
-    count = PERIODS
+                                window=window)
+    omega_r = cfg.reference_frequency
+    count = PERIODS if window is None or omega_r <= 0 else \
+        int((end - start) * omega_r / (2 * math.pi) + 1e-9)
+    if count < 2:
+        raise ValueError(f"the hypothesis comparison needs a window of at least two reference "
+                         f"periods ({4 * math.pi / omega_r:.3g} s); got {end - start:.3g} s.")
     dt = float(run.time[1] - run.time[0])
     lam = float(bandwidth)
     low = ([lam**2], [1.0, 2 * lam, lam**2])
@@ -271,25 +326,59 @@ def compare_hypotheses(run: Trajectory, *, material: float,
     base_z = np.stack(basis_instruments, axis=1)
     folds = np.minimum(((time - start) / ((end - start) / count)).astype(int), count - 1)
 
-    first_order = cut(-rate(command))[:, None]
-    first_tau = float(_fit(np.hstack([base_g, first_order]), base_z, target)[-1])
-    lag_column, lag_fit = first_order, first_tau
-    # the lag exactly, z - u_c = -tau s/(tau s + 1) u_c, with tau found by fixed-point
-    # iteration from the first-order estimate: the first-order column -tau u_c'
-    # underestimates tau by O((omega tau)^2), which at k tau ~ 1 reads as a residual
-    for _iteration in range(6):
-        if not lag_fit > 0:
-            break
-        denominator = np.polymul([1.0, 2 * lam, lam**2], [lag_fit, 1.0])
-        column = cut(-causal_filter(command - command[0], dt, [lam**2, 0.0],
-                                    denominator))[:, None]
-        previous, lag_fit = lag_fit, float(_fit(np.hstack([base_g, column]), base_z,
-                                                target)[-1])
-        lag_column = column
-        if abs(lag_fit - previous) <= 1e-4 * previous:
-            break
-    if not lag_fit > 0:
-        lag_column, lag_fit = first_order, first_tau
+    command_rate = -rate(command)
+    first_order = cut(command_rate)[:, None]
+    columns_by_tau: dict[float, np.ndarray] = {}
+
+    def exact_column(tau: float) -> np.ndarray:
+        """``-F s/(tau s + 1) u_c``: the first-order column through ``1/(tau s + 1)``,
+        discretised by the same bilinear rule (which maps a product of transfer
+        functions to the product of their discretisations)."""
+        if tau not in columns_by_tau:
+            gain = dt / (2 * tau + dt)
+            columns_by_tau[tau] = cut(lfilter([gain, gain], [1.0, (dt - 2 * tau) / (dt + 2 * tau)],
+                                              command_rate))[:, None]
+        return columns_by_tau[tau]
+
+    def fit_lag(g: np.ndarray, z: np.ndarray) -> tuple[float, np.ndarray]:
+        """The lag that best explains the target with the columns ``g``: ``(tau, column)``.
+
+        The lag exactly, ``z - u_c = -tau s/(tau s + 1) u_c``: the first-order column
+        ``-tau u_c'`` underestimates tau by O((omega tau)^2), which at k tau ~ 1
+        reads as a residual.  Where the first-order coefficient is not positive it is
+        returned with its column (no lag; a negative one is refused by the caller).
+        Else tau minimises the misfit of ``target - tau column(tau)`` on a logarithmic
+        grid, refined by a bounded scalar search between the grid's neighbours (the
+        misfit need not be convex).
+        """
+        first = float(_fit(np.hstack([g, first_order]), z, target)[-1])
+        if not first > 0:
+            return first, first_order
+        # the fit is linear in the target: its matrix, once, for every tau
+        projected = z @ np.linalg.lstsq(z, g, rcond=None)[0]
+        solve = np.linalg.pinv(projected)
+
+        def misfit(tau: float) -> float:
+            shifted = target - tau * exact_column(tau)[:, 0] if tau > 0 else target
+            left = shifted - g @ (solve @ shifted)
+            return float(np.sqrt(np.mean(left**2)))
+
+        grid = np.concatenate([[0.0], np.geomspace(1e-3, _LONGEST_LAG, _LAG_GRID)])
+        misfits = [misfit(float(tau)) for tau in grid]
+        best = int(np.argmin(misfits))
+        if best == 0:
+            return 0.0, first_order
+        left, right = float(grid[best - 1]), float(grid[min(best + 1, len(grid) - 1)])
+        found = minimize_scalar(misfit, bounds=(left, right), method="bounded",
+                                options={"xatol": 1e-6 * right})
+        tau = float(found.x) if found.fun <= misfits[best] else float(grid[best])
+        return tau, exact_column(tau)
+
+    # what a plant without a lag reads: the linear first-order fit with the basis
+    lag_fit = float(_fit(np.hstack([base_g, first_order]), base_z, target)[-1])
+    # how long a lag must be before the basis cannot absorb it below the material level
+    unit_left = _held_out(base_g, base_z, first_order[:, 0], folds, count)
+    lag_blind = material / unit_left if unit_left > 0 else math.inf
     term_names = [name for name in BASIS_FUNCTIONS if name not in cfg.basis]
     term_columns = {name: cut(smooth(BASIS_FUNCTIONS[name](np, measured)))[:, None]
                     for name in term_names}
@@ -307,22 +396,30 @@ def compare_hypotheses(run: Trajectory, *, material: float,
         if omega > 0 else np.zeros((len(time), 0))
 
     def peak_frequency(residual: np.ndarray) -> float | None:
-        """The residual's strongest frequency off the reference's low harmonics."""
+        """The residual's strongest frequency off the reference's low harmonics.
+
+        The spectrum's peak is looked for more than :data:`_NEAR` frequency bins
+        from every harmonic ``m omega`` (m = 0 to :data:`HARMONICS`), and refined
+        within a bin by the residual power a fitted pair removes, never closer than
+        :data:`_CLOSEST` bins to a harmonic: at a harmonic itself the input is the
+        periodic candidate's.
+        """
         step = float(time[1] - time[0])
         spectrum = np.abs(np.fft.rfft((residual - residual.mean()) * np.hanning(len(residual))))
         freqs = 2 * np.pi * np.fft.rfftfreq(len(residual), step)
         resolution = 2 * np.pi / (time[-1] - time[0])
-        allowed = (freqs > 1.5 * resolution) & (freqs < lam * 2)
-        if omega > 0:
-            for m in range(0, HARMONICS + 1):
-                allowed &= np.abs(freqs - m * omega) > 1.5 * resolution
+        harmonics = [m * omega for m in range(0, HARMONICS + 1)] if omega > 0 else [0.0]
+
+        def clear(nu: float | np.ndarray, bins: float) -> bool | np.ndarray:
+            return np.all([np.abs(nu - h) > bins * resolution for h in harmonics], axis=0)
+
+        allowed = clear(freqs, _NEAR) & (freqs < lam * 2)
         if not allowed.any():
             return None
         index = int(np.argmax(np.where(allowed, spectrum, -1.0)))
-        # refine inside the bin by the residual power a fitted pair removes
-        best, best_left = freqs[index], math.inf
+        best, best_left = None, math.inf
         for nu in np.linspace(freqs[index] - resolution, freqs[index] + resolution, 41):
-            if nu <= 0:
+            if nu <= 0 or not clear(nu, _CLOSEST):
                 continue
             pair = np.stack([np.sin(nu * time), np.cos(nu * time)], axis=1)
             left = residual - pair @ np.linalg.lstsq(pair, residual, rcond=None)[0]
@@ -332,7 +429,9 @@ def compare_hypotheses(run: Trajectory, *, material: float,
         return best
 
     excitation, weakest = _excitation(base_g, base_z)
-    lag_excitation, weakest_lag = _excitation(np.hstack([base_g, lag_column]), base_z)
+    # whether a lag can be told from the basis, judged on a lag's own shape (the
+    # first-order column), not on the shape of whatever tau the data gave
+    lag_excitation, weakest_lag = _excitation(np.hstack([base_g, first_order]), base_z)
 
     chosen_g, chosen_z = base_g, base_z
     basis_held = _held_out(chosen_g, chosen_z, target, folds, count)
@@ -349,14 +448,16 @@ def compare_hypotheses(run: Trajectory, *, material: float,
         options: list[tuple[Candidate, np.ndarray, np.ndarray]] = []
         kinds = {c.kind for c in selected}
         if "lag" not in kinds:
-            g = np.hstack([chosen_g, lag_column])
-            coefficients = _fit(g, chosen_z, target)
-            if coefficients[-1] >= 0:
+            # the lag fitted afresh with the model so far (a term can mask it)
+            tau_step, column = fit_lag(chosen_g, chosen_z)
+            if tau_step > 0:
+                g = np.hstack([chosen_g, column])
+                coefficients = _fit(g, chosen_z, target)
                 options.append((Candidate("lag", "-tau u_c'", _held_out(
                     g, chosen_z, target, folds, count), (float(coefficients[-1]),)),
                     g, chosen_z))
-            elif not selected:
-                negative_lag = float(coefficients[-1])
+            elif tau_step < 0 and not selected:
+                negative_lag = tau_step
         used = {c.label for c in selected}
         for name in term_names:
             if name in used:
@@ -389,19 +490,36 @@ def compare_hypotheses(run: Trajectory, *, material: float,
         best = options[0][0].held_out
         if best > (1 - IMPROVEMENT) * held:
             break
-        simple = min((item for item in options if item[0].held_out <= PARSIMONY * best),
+        # the simplest among those that improve enough and are within PARSIMONY of the best
+        simple = min((item for item in options if item[0].held_out <= PARSIMONY * best
+                      and item[0].held_out <= (1 - IMPROVEMENT) * held),
                      key=lambda item: (order[item[0].kind], item[0].held_out))
         candidate, chosen_g, chosen_z = simple
         selected.append(candidate)
         held = candidate.held_out
-    theta = _fit(chosen_g, chosen_z, target)[:len(cfg.basis)]
-    lag_held_out = math.nan
+    final = _fit(chosen_g, chosen_z, target)
+    theta = final[:len(cfg.basis)]
+    # each selected candidate's coefficients in the final model, fitted jointly (the
+    # columns follow the basis in the order of selection)
+    position, refitted = len(cfg.basis), []
+    for candidate in selected:
+        width = len(candidate.coefficients)
+        refitted.append(replace(candidate, coefficients=tuple(
+            float(c) for c in final[position:position + width])))
+        position += width
+    selected = refitted
+    lag_held_out, lag_exact = math.nan, math.nan
     if any(c.kind == "lag" for c in selected):
         lag_held_out = held
-    elif lag_fit > 0:
-        lag_held_out = _held_out(np.hstack([chosen_g, lag_column]), chosen_z, target, folds,
-                                 count)
+        lag_exact = next(c for c in selected if c.kind == "lag").coefficients[0]
+    else:
+        tau_final, column = fit_lag(chosen_g, chosen_z)
+        if tau_final > 0:
+            lag_exact = tau_final
+            lag_held_out = _held_out(np.hstack([chosen_g, column]), chosen_z, target, folds,
+                                     count)
     return HypothesisComparison(
         float(time[0]), end, count, basis_held, tuple(selected), held, tried, negative_lag,
-        lag_fit, lag_held_out, excitation, lag_excitation, tuple(float(v) for v in weakest),
+        lag_fit, lag_blind, lag_exact, lag_held_out, excitation, lag_excitation,
+        tuple(float(v) for v in weakest),
         tuple(float(v) for v in weakest_lag), tuple(float(v) for v in theta))

@@ -36,9 +36,10 @@ not (Soderstrom and Stoica, 1989, Ch. 8).  The fit gives
 In the matched plant without noise (M1) holds exactly with ``tau = 0`` and
 ``w = 0``; everything the fit then reports is discretisation error.
 
-The window is one reference period ``2 pi / omega`` ending at the run's end (or at
-``end``), after a settling time: a shorter window would read the reference's own
-periodic wobble as a trend.
+The window is :data:`PERIODS` reference periods ending at the run's end (or at
+``end``), after a settling time: a window shorter than a period would read the
+reference's own periodic wobble as a trend, and one period lets an input at a nearby
+frequency pass for a lag.
 """
 
 from __future__ import annotations
@@ -53,7 +54,8 @@ from adaptive_audit.configuration import Configuration
 from adaptive_audit.models import regressor
 from adaptive_audit.simulate import Trajectory
 
-__all__ = ["FILTER_BANDWIDTH", "SETTLING_TIME", "PlantIdentification", "causal_filter",
+__all__ = ["FILTER_BANDWIDTH", "SETTLING_TIME", "PERIODS", "CONSTANT_REFERENCE_WINDOW",
+           "default_window", "PlantIdentification", "causal_filter",
            "monitor_window", "audit_horizon", "window_samples", "identify_plant",
            "estimate_drift", "filtered_prediction_error"]
 
@@ -64,6 +66,22 @@ FILTER_BANDWIDTH = 10.0
 #: Time the monitors wait before their window may start [s]: the error's and the
 #: filter's start-up transients (``e^{-k t}``, ``e^{-lambda t}``) have decayed.
 SETTLING_TIME = 7.0
+
+#: Reference periods the monitors' window spans.  Over one period an input at a
+#: nearby frequency is nearly a function of the reference and reads as a lag; over
+#: several it decorrelates, and each period is one fold of the cross-validation in
+#: :mod:`.hypotheses`.
+PERIODS = 4
+
+#: The window [s] under a constant reference (no period to count).
+CONSTANT_REFERENCE_WINDOW = 40.0
+
+
+def default_window(config: Configuration) -> float:
+    """The monitors' window [s]: :data:`PERIODS` reference periods (or
+    :data:`CONSTANT_REFERENCE_WINDOW` under a constant reference)."""
+    omega = config.reference_frequency
+    return PERIODS * 2 * math.pi / omega if omega > 0 else CONSTANT_REFERENCE_WINDOW
 
 
 def causal_filter(values: np.ndarray, dt: float, numerator: Sequence[float],
@@ -86,8 +104,8 @@ def monitor_window(config: Configuration, *, end: float | None = None,
                    settling: float = SETTLING_TIME) -> tuple[float, float]:
     """Return the monitors' window ``(start, end)`` [s].
 
-    The window is ``window`` seconds, one reference period ``2 pi / omega`` when
-    omitted, ending at ``end`` (the run's end when omitted).
+    The window is ``window`` seconds, :func:`default_window` when omitted, ending at
+    ``end`` (the run's end when omitted).
 
     Raises
     ------
@@ -96,13 +114,13 @@ def monitor_window(config: Configuration, *, end: float | None = None,
         this reference; the message says how long it must be.
     """
     stop = config.final_time if end is None else float(end)
-    length = 2 * math.pi / config.reference_frequency if window is None else float(window)
+    length = default_window(config) if window is None else float(window)
     if not (math.isfinite(length) and length > 0):
         raise ValueError(f"the monitor window must be a positive number of seconds; "
                          f"got {window!r}.")
     if stop - length < settling - 1e-9:
         raise ValueError(f"the monitors need {settling:g} s of settling and a window of "
-                         f"{length:.3g} s (one reference period): the run must last at least "
+                         f"{length:.3g} s: the run must last at least "
                          f"{settling + length:.3g} s; it ends at {stop:g} s.")
     return stop - length, stop
 
@@ -110,7 +128,7 @@ def monitor_window(config: Configuration, *, end: float | None = None,
 def audit_horizon(config: Configuration, settling: float = SETTLING_TIME,
                   window: float | None = None) -> float:
     """Return the shortest run [s] that holds the settling time and one window."""
-    length = 2 * math.pi / config.reference_frequency if window is None else window
+    length = default_window(config) if window is None else window
     return max(config.final_time, settling + length)
 
 
@@ -169,7 +187,7 @@ def identify_plant(run: Trajectory, *, window: float | None = None,
     ----------
     run : Trajectory
     window : float, optional
-        Window length [s]; one reference period when omitted.
+        Window length [s]; :func:`default_window` when omitted.
     settling : float
         Earliest start of the window [s].
     bandwidth : float

@@ -19,7 +19,14 @@ from typing import Any
 
 import numpy as np
 
-from adaptive_audit.audit import ASSUMPTIONS, SCREENS, StructuralAudit, audit_plant, screen_audit
+from adaptive_audit.audit import (
+    ASSUMPTIONS,
+    SCREENS,
+    StructuralAudit,
+    Verdict,
+    audit_plant,
+    screen_audit,
+)
 from adaptive_audit.configuration import Configuration, Scenario
 from adaptive_audit.experiments import run_case_study
 from adaptive_audit.metrics import (
@@ -34,7 +41,7 @@ from adaptive_audit.report.settings import ReportSettings
 from adaptive_audit.simulate import Trajectory, simulate_batch
 
 __all__ = ["audited_batch", "member_data", "audit_case_study",
-           "calibrate_and_screen", "measure_remedies"]
+           "calibrate_and_screen", "screen_known_causes", "measure_remedies"]
 
 
 def _reading_data(m: Any) -> dict[str, Any]:
@@ -42,7 +49,13 @@ def _reading_data(m: Any) -> dict[str, Any]:
             "flagged": m.flagged, "meaning": m.meaning, "units": m.units, "online": m.online}
 
 
-def _audit_data(audit: StructuralAudit) -> dict[str, Any]:
+def _audit_data(audit: StructuralAudit, case: Trajectory) -> dict[str, Any]:
+    """The audit's findings, with the case study's own figures from ``case``.
+
+    The audit may run longer than the case study (its monitors need several
+    reference periods): the RMS, the final estimates and divergence are the case
+    study's run, as the lesson prints them; the window's figures are the audit's.
+    """
     run = audit.trajectory
     ident = audit.identification
     window = ident.end - ident.start
@@ -63,16 +76,34 @@ def _audit_data(audit: StructuralAudit) -> dict[str, Any]:
         "simulation_evidence": [_reading_data(m) for m in audit.simulation_evidence],
         "window": {"start": ident.start, "end": ident.end},
         "identified_theta": [finite_or_none(v) for v in ident.theta],
-        "rms_error": rms_tracking_error(run),
-        "theta_hat_final": [float(v) for v in run.theta_hat_final],
-        "final_parameter_error": finite_or_none(final_parameter_error(run)),
-        "residual_sup": finite_or_none(residual_bound(run)),
+        "hypotheses": _hypotheses_data(audit),
+        "exogenous": list(audit.exogenous),
+        "limitations": list(audit.limitations),
+        "remedies": list(audit.remedies),
+        "audit_time": float(run.time[-1]),
+        "case_time": float(case.time[-1]),
+        "rms_error": rms_tracking_error(case),
+        "theta_hat_final": [float(v) for v in case.theta_hat_final],
+        "final_parameter_error": finite_or_none(final_parameter_error(case)),
+        "residual_sup": finite_or_none(residual_bound(case)),
         "residual_sup_window": finite_or_none(residual_bound(run, window)),
         "steady_state_error": finite_or_none(steady_state_error(run, window)),
-        "diverged": run.diverged,
-        "divergence_time": run.divergence_time,
+        "diverged": case.diverged or run.diverged,
+        "divergence_time": case.divergence_time,
         "parameters": run.config.as_dict(),
     }
+
+
+def _hypotheses_data(audit: StructuralAudit) -> dict[str, Any] | None:
+    found = audit.hypotheses
+    if found is None:
+        return None
+    return {"basis_held_out": finite_or_none(found.basis_held_out),
+            "held_out": finite_or_none(found.held_out),
+            "selected": [{"kind": c.kind, "label": c.label, "held_out": finite_or_none(c.held_out)}
+                         for c in found.selected],
+            "tried": [{"kind": c.kind, "label": c.label, "held_out": finite_or_none(c.held_out)}
+                      for c in found.tried]}
 
 
 #: How the audit tests each of Section 3's assumptions in this lesson's plants.
@@ -81,7 +112,8 @@ _TESTED_BY = {
     2: ("by construction", "unit input gain in both plants; notebooks 04 and 06 flip it"),
     3: ("by construction", "the input gain is 1 everywhere"),
     4: ("by construction", "theta^T phi enters the input's own channel (answer 2)"),
-    5: ("online", "the exogenous-residual monitor: what neither the basis nor a lag explains"),
+    5: ("online", "the hypothesis comparison: a function of x outside the basis that explains "
+               "the residual out of sample (cross-validated over reference periods)"),
     6: ("by construction", "a first-order plant; the hidden actuator state is stable (tau > 0)"),
     7: ("by construction", "state feedback on the measured x; noise shows in the residual monitor"),
     8: ("online", "|x| and |u_c| against the stated domain and actuator limit"),
@@ -121,7 +153,8 @@ def audit_case_study(settings: ReportSettings, earlier: Mapping[str, Any]) -> Se
               for s, run in ((Scenario.MATCHED, case.matched), (Scenario.HIDDEN, case.hidden))}
     figures = {name: plotting.png_base64(fig) for name, fig in
                plotting.case_study_figures([case.matched, case.hidden], size=(8.0, 3.6)).items()}
-    return Section({"plants": {name: _audit_data(a) for name, a in audits.items()},
+    runs = {Scenario.MATCHED.value: case.matched, Scenario.HIDDEN.value: case.hidden}
+    return Section({"plants": {name: _audit_data(a, runs[name]) for name, a in audits.items()},
                     "assumptions": _register(audits)}, figures,
                    {"audits": audits})  # the audits in memory, for the later steps
 
@@ -136,7 +169,7 @@ def audited_batch(configs: list[Configuration], scenario: Scenario,
 def member_data(run: Trajectory, audit: StructuralAudit) -> dict[str, Any]:
     return {"rms_error": finite_or_none(rms_tracking_error(run)),
             "lag": _monitor(audit, "input-channel lag"),
-            "exogenous": _monitor(audit, "exogenous residual"),
+            "exogenous": _monitor(audit, "unexplained residual"),
             "drift": _monitor(audit, "estimate drift"),
             "conclusion": audit.conclusion.value,
             "failed_assumptions": list(audit.failed_assumptions),
@@ -192,19 +225,29 @@ def measure_remedies(settings: ReportSettings, earlier: Mapping[str, Any]) -> Se
                      "conclusion": "not audited (another controller)",
                      "failed_assumptions": []})
     return Section({"remedies": {"rows": rows, "backstepping_run": lesson_signals,
-                                 "window_start": window_start}})
+                                 "window_start": window_start,
+                                 "final_time": float(base_run.time[-1])}})
+
+
+def _screen_rows(kinds: list[str], *, count: int, seed: int, config: Configuration,
+                 thresholds: Any) -> list[list[Any]]:
+    """Each screen of ``kinds`` (one chunk of :func:`calibrate_and_screen`'s work)."""
+    return [screen_audit(kind, count, seed=seed, config=config, thresholds=thresholds)
+            for kind in kinds]
 
 
 def calibrate_and_screen(settings: ReportSettings, earlier: Mapping[str, Any],
                          progress: Progress | None = None) -> Section:
     """The thresholds' calibration on matched plants, and screens on unseen plants."""
     from adaptive_audit import plotting
-    from adaptive_audit.monitors import calibrate_monitors
+    from adaptive_audit.monitors import PERIODS, calibrate_monitors
+    from adaptive_audit.monitors.hypotheses import IMPROVEMENT
 
     calibration = calibrate_monitors(settings.configuration, count=settings.variants)
     th = settings.thresholds
     calibration_data = {
         "count": calibration.count, "seed": calibration.seed, "margin": calibration.margin,
+        "periods": PERIODS, "improvement_percent": round(100 * IMPROVEMENT),
         "ranges": {k: list(v) for k, v in dataclasses.asdict(calibration.ranges).items()},
         "unexplained_max": max(calibration.unexplained),
         "drift_max": max(calibration.drift),
@@ -215,32 +258,42 @@ def calibrate_and_screen(settings: ReportSettings, earlier: Mapping[str, Any],
         "in_use": {"unexplained": th.unexplained_residual, "drift": th.drift,
                    "lag": th.bandwidth_ratio},
         "below_calibration": [name for name, used, rule in (
-            ("exogenous residual", th.unexplained_residual, calibration.unexplained_threshold),
+            ("unexplained residual", th.unexplained_residual, calibration.unexplained_threshold),
             ("estimate drift", th.drift, calibration.drift_threshold),
             ("input-channel lag", th.bandwidth_ratio, calibration.lag_spread)) if used < rule],
     }
-    screens = {}
-    for index, kind in enumerate(SCREENS, start=1):
+    from adaptive_audit.parallel import available_cores, run_chunks
+
+    kinds = list(SCREENS)
+
+    def screened(done: int, total: int) -> None:
         if progress is not None:
-            progress(f"  screen {index}/{len(SCREENS)}: {settings.variants} randomized {kind} "
-                     "plants")
-        rows = screen_audit(kind, settings.variants, seed=calibration.seed + 1,
-                            config=settings.configuration,
-                            thresholds=th)
+            progress(f"  screens: {done}/{total} of {settings.variants} randomized plants each "
+                     "audited")
+
+    # one screen per chunk, on this machine's cores (each screen's draw is its own)
+    audited = run_chunks(_screen_rows, [[kind] for kind in kinds], workers=available_cores(),
+                         progress=screened, count=settings.variants,
+                         seed=calibration.seed + 1, config=settings.configuration,
+                         thresholds=th)
+    screens = {}
+    for kind, rows in zip(kinds, (chunk[0] for chunk in audited)):
         counts: dict[str, int] = {}
         for row in rows:
             counts[row.conclusion.value] = counts.get(row.conclusion.value, 0) + 1
         named = {str(a): sum(a in row.failed_assumptions for row in rows) for a in (1, 5, 8)}
+        clean = sum(row.conclusion is Verdict.ROBUST and not row.failed_assumptions
+                    for row in rows)
         screens[kind] = {
             "count": len(rows), "what_failed": SCREENS[kind][2], "conclusions": counts,
-            "named": named,
+            "named": named, "robust_only": clean,
             "lag_range": [min(r.monitors["input-channel lag"] for r in rows),
                           max(r.monitors["input-channel lag"] for r in rows)],
-            "exogenous_range": [min(r.monitors["exogenous residual"] for r in rows),
-                                max(r.monitors["exogenous residual"] for r in rows)],
+            "exogenous_range": [min(r.monitors["unexplained residual"] for r in rows),
+                                max(r.monitors["unexplained residual"] for r in rows)],
             "k_tau_range": [min(r.k_tau for r in rows), max(r.k_tau for r in rows)],
             "points": [[r.k_tau, r.monitors["input-channel lag"],
-                        r.monitors["exogenous residual"]] for r in rows],
+                        r.monitors["unexplained residual"]] for r in rows],
         }
     fig, axes = plotting.figure(1, 2, size=(8.0, 3.4))
     for kind, screen in screens.items():
@@ -254,10 +307,61 @@ def calibrate_and_screen(settings: ReportSettings, earlier: Mapping[str, Any],
                 title="Lag monitor against the truth")
     axes[1].axvline(th.bandwidth_ratio, color="gray", ls="--", lw=1)
     axes[1].axhline(th.unexplained_residual, color="gray", ls="--", lw=1)
-    axes[1].set(xlabel="online k tau_hat", ylabel="exogenous residual RMS [x/s]",
+    axes[1].set(xlabel="online k tau_hat", ylabel="unexplained residual, held-out RMS [x/s]",
                 title="Where each screen lands")
     for ax in axes:
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize="x-small")
     return Section({"calibration": calibration_data, "screens": screens},
                    {"screens": plotting.png_base64(fig)})
+
+
+def screen_known_causes(settings: ReportSettings, earlier: Mapping[str, Any],
+                        progress: Progress | None = None) -> Section:
+    """The truth screen: plants whose cause is known by construction, judged.
+
+    The plants and what is right for each come from the package's truth file
+    (:mod:`adaptive_audit.audit.truth`), written before the audit ran on them; the
+    audit judges against the settings' thresholds.  The data: the confusion matrix
+    (cause against verdict), the share of right verdicts per group of plants, and
+    every wrong one.
+    """
+    from adaptive_audit.audit.truth import screen_truth
+
+    if not settings.truth_screen:
+        return Section({"truth": None})
+
+    def report(done: int, total: int) -> None:
+        if progress is not None:
+            progress(f"  truth screen: {done}/{total} plants audited")
+
+    from adaptive_audit.parallel import available_cores
+
+    screen = screen_truth(settings.thresholds, progress=report, workers=available_cores())
+    verdicts = [v.value for v in Verdict] + ["error"]
+    confusion = screen.confusion()
+    groups = []
+    for group in dict.fromkeys(r.plant.group for r in screen.rows):
+        rows = [r for r in screen.rows if r.plant.group == group]
+        judged = screen.judged(group)
+        groups.append({"group": group, "count": len(rows), "judged": len(judged),
+                       "right": sum(bool(r.right) for r in judged),
+                       "separable": all(r.plant.separable for r in rows)})
+    return Section({"truth": {
+        "seed": screen.truth.seed, "material": screen.truth.material,
+        "immaterial": screen.truth.immaterial, "rules": screen.truth.rules,
+        "count": len(screen.rows), "judged": len(screen.judged()),
+        "right": sum(bool(r.right) for r in screen.judged()), "errors": len(screen.errors),
+        "verdicts": verdicts,
+        "confusion": [{"group": group, "cause": cause,
+                       "separable": all(r.plant.separable for r in screen.rows
+                                        if r.plant.group == group),
+                       "counts": [cells.get(v, 0) for v in verdicts]}
+                      for (group, cause), cells in confusion.items()],
+        "groups": groups,
+        "wrong": [{"id": r.plant.id, "cause": r.plant.cause, "note": r.plant.note,
+                   "separable": r.plant.separable,
+                   "verdict": r.conclusion.value if r.conclusion else "error",
+                   "failed_assumptions": list(r.failed_assumptions),
+                   "reason": r.error or r.verdict} for r in screen.wrong],
+    }})

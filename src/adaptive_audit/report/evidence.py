@@ -33,6 +33,7 @@ from adaptive_audit.report.audit_steps import (
     audit_case_study,
     calibrate_and_screen,
     measure_remedies,
+    screen_known_causes,
 )
 from adaptive_audit.report.map_steps import map_tau_and_gain
 from adaptive_audit.report.sections import Progress, Section, merge_sections
@@ -186,6 +187,7 @@ class Step:
 STEPS: tuple[Step, ...] = (
     Step("case study and audit", audit_case_study),
     Step("monitor calibration and screens", calibrate_and_screen, reports_progress=True),
+    Step("plants with known causes", screen_known_causes, reports_progress=True),
     Step("recommended changes, measured", measure_remedies),
     Step("tau sweep", sweep_tau),
     Step("adaptation-gain sweep", sweep_gamma),

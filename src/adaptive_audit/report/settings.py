@@ -83,6 +83,10 @@ class ReportSettings:
         randomized plants in each of the four screens (``[report] variants``).  A new
         matched plant drawn the same way exceeds a calibrated threshold with
         probability at most ``1 / (variants + 1)`` (averaged over calibrations).
+    truth_screen : bool
+        Whether to audit the plants with known causes of the package's truth file
+        (``[report] truth_screen``; about a minute).  Their verdicts depend on the
+        thresholds only, not on the configuration.
     """
 
     configuration: Configuration = field(default_factory=Configuration)
@@ -93,8 +97,12 @@ class ReportSettings:
     map_resolution: int = 100
     ports: str | tuple[str, ...] = "auto"
     variants: int = 20
+    truth_screen: bool = True
 
     def __post_init__(self) -> None:
+        if not isinstance(self.truth_screen, bool):
+            raise ValueError(f"[report] truth_screen = {self.truth_screen!r}: allowed are true "
+                             "and false.")
         count = self.variants
         if isinstance(count, bool) or not isinstance(count, int) or \
                 not 2 <= count <= MAX_VARIANTS:
@@ -131,7 +139,8 @@ class ReportSettings:
                               for key, name in SWEEP_KEYS.items()},
                            "map_resolution": self.map_resolution},
                 "report": {"ports": self.ports if isinstance(self.ports, str)
-                           else list(self.ports), "variants": self.variants}}
+                           else list(self.ports), "variants": self.variants,
+                           "truth_screen": self.truth_screen}}
 
 
 def _check_sweep(key: str, values: Any) -> None:
@@ -199,8 +208,9 @@ def settings_from_mapping(document: Mapping[str, Any]) -> ReportSettings:
 
     report_table = _table(document, "report")
     for key in report_table:
-        if key not in ("ports", "variants"):
-            raise ValueError(f"[report] unknown key `{key}`; allowed: ports, variants.")
+        if key not in ("ports", "variants", "truth_screen"):
+            raise ValueError(f"[report] unknown key `{key}`; allowed: ports, variants, "
+                             "truth_screen.")
     ports = report_table.get("ports", "auto")
     if isinstance(ports, list):
         ports = tuple(ports)
@@ -208,8 +218,9 @@ def settings_from_mapping(document: Mapping[str, Any]) -> ReportSettings:
         raise ValueError(f"[report] ports = {ports!r}: allowed are \"auto\", \"none\" or a "
                          "list of port names.")
     variants = report_table.get("variants", ReportSettings.variants)
+    truth = report_table.get("truth_screen", ReportSettings.truth_screen)
     return ReportSettings(configuration=configuration, thresholds=thresholds, ports=ports,
-                          variants=variants, **sweeps)
+                          variants=variants, truth_screen=truth, **sweeps)
 
 
 def load_report_settings(path: str | Path | None) -> ReportSettings:

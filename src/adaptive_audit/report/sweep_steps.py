@@ -29,7 +29,7 @@ from adaptive_audit.metrics import (
 from adaptive_audit.report.audit_steps import audited_batch, member_data
 from adaptive_audit.report.sections import Section, finite_or_none
 from adaptive_audit.report.settings import ReportSettings
-from adaptive_audit.simulate import Trajectory
+from adaptive_audit.simulate import Trajectory, simulate
 
 __all__ = ["ROBUST_MODIFICATIONS", "sweep_tau", "sweep_gamma", "sweep_gain",
            "compare_modifications"]
@@ -101,26 +101,32 @@ def sweep_gamma(settings: ReportSettings, earlier: Mapping[str, Any]) -> Section
     return Section({"sweeps": {"gamma": rows}}, {"gamma_sweep": plotting.png_base64(fig)})
 
 
-def _bound_check(run: Trajectory, window: float, a_priori: float) -> dict[str, Any]:
+def _bound_check(run: Trajectory, window: float, declared: float) -> dict[str, Any]:
     """Section 5's radius for the measured steady residual, checked along ``run``.
 
     ``rho = Delta_bar / k`` (Young's inequality at eps* = k) is where the upper
     bound on V' turns negative; it is sufficient, not a prediction of the steady
-    error (Problem 2).  The check is that the simulated V' (by central
+    error (Problem 2).  Two values of ``Delta_bar`` are reported: the one
+    ``declared`` before the run (the thresholds' ``tau_max sup|u_c'| + d_max``),
+    and the measured ``sup |Delta|`` over the window, with whether the declaration
+    held.  The check uses the measured one, which bounds ``|Delta|`` at every
+    sample of the window by construction: the simulated V' (by central
     differences of V, independent of the identity) is negative wherever
-    ``|e| > rho``; also reported: the peak ``|e|`` and the share of the window
+    ``|e| > rho``.  Also reported: the peak ``|e|`` and the share of the window
     spent inside ``rho``.
     """
     k = run.config.feedback_gain
-    steady_bound = a_priori
     measured = residual_bound(run, window)
-    radius = ultimate_bound_radius(steady_bound, k) if math.isfinite(steady_bound) else math.inf
+    radius = ultimate_bound_radius(measured, k) if math.isfinite(measured) else math.inf
     tail = trailing_window(run, window)
     rate = np.gradient(run.lyapunov[run.finite], run.time[run.finite])
     outside = np.abs(run.error[run.finite]) > radius
     outside &= tail[run.finite]
     inside_share = float(np.mean(np.abs(run.error[tail]) <= radius)) if tail.any() else 0.0
-    return {"residual_bound": finite_or_none(steady_bound), "radius": finite_or_none(radius),
+    return {"residual_bound": finite_or_none(declared),
+            "declared_radius": finite_or_none(ultimate_bound_radius(declared, k)),
+            "declared_holds": bool(measured <= declared),
+            "radius": finite_or_none(radius),
             "measured_residual": finite_or_none(measured),
             "steady_state_error": finite_or_none(steady_state_error(run, window)),
             "inside_share": inside_share,
@@ -156,7 +162,7 @@ def sweep_gain(settings: ReportSettings, earlier: Mapping[str, Any]) -> Section:
                        label=Scenario(name).label)
     hidden = [b for b in bound_rows if b["plant"] == "hidden"]
     axes[1].loglog(gains, [b["radius"] or np.nan for b in hidden], "o-",
-                   label="rho = Delta_bar / k, a-priori Delta_bar")
+                   label="rho = sup|Delta| / k, measured in the window")
     axes[1].loglog(gains, [b["steady_state_error"] or np.nan for b in hidden], "s-",
                    label="max |e|, simulated")
     axes[0].set(xlabel="feedback gain k", ylabel="RMS tracking error", title="Tracking")
@@ -177,8 +183,9 @@ def compare_modifications(settings: ReportSettings, earlier: Mapping[str, Any]) 
         row: dict[str, Any] = {"name": name}
         for scenario in Scenario:
             variant = cfg.replace(**changes)
-            audit = audit_plant(variant, scenario, thresholds=settings.thresholds)
-            run = audit.trajectory
+            run = simulate(variant, scenario)
+            audit = audit_plant(variant, scenario, thresholds=settings.thresholds,
+                                trajectory=run)
             row[scenario.value] = {
                 **member_data(run, audit),
                 "max_estimate": finite_or_none(float(np.nanmax(np.abs(run.theta_hat)))),
