@@ -21,11 +21,13 @@ A residual of RMS at or above ``MATERIAL`` [x/s] is material, below ``IMMATERIAL
 is not, between is grey.  Grey plants are audited and reported, and judged against
 nothing.
 
-Usage: python tools/write_screen_truth.py   (rewrites the file; run once, then commit)
+Usage: python tools/write_screen_truth.py [--seed N --out FILE]
+(rewrites the package's file with the default seed; run once, then commit)
 """
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 from pathlib import Path
@@ -116,8 +118,9 @@ def accepted(causes: dict[str, str], group: str, harmonic: int = 0) -> list[dict
     return [rule(JUSTIFIED)]
 
 
-def main() -> None:
-    rng = np.random.default_rng(SEED)
+def main(seed: int = SEED, target: Path | None = None) -> None:
+    target = TARGET if target is None else target
+    rng = np.random.default_rng(seed)
     plants: list[dict] = []
 
     def base(basis: tuple[str, str] = ("x", "x^3")) -> dict:
@@ -267,7 +270,7 @@ def main() -> None:
             {"disturbance": grade(disturbance_size(amplitude, nu))})
     document = {
         "about": __doc__.split("\n\n")[0],
-        "seed": SEED, "material": MATERIAL, "immaterial": IMMATERIAL,
+        "seed": seed, "material": MATERIAL, "immaterial": IMMATERIAL,
         "right": "a verdict is right when it matches one of the plant's accept rules: the "
                  "same verdict, and must_fail <= failed assumptions <= must_fail | may_fail "
                  "(\"any\" for grey plants: reported, judged against nothing)",
@@ -279,9 +282,13 @@ def main() -> None:
         },
         "plants": plants,
     }
-    TARGET.write_text(json.dumps(document, indent=1) + "\n", encoding="utf-8")
-    print(f"wrote {len(plants)} plants to {TARGET.relative_to(ROOT)}")
+    target.write_text(json.dumps(document, indent=1) + "\n", encoding="utf-8")
+    print(f"wrote {len(plants)} plants to {target}")
 
 
 if __name__ == "__main__":
-    main()
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seed", type=int, default=SEED)
+    parser.add_argument("--out", type=Path, default=None)
+    arguments = parser.parse_args()
+    main(arguments.seed, arguments.out)
