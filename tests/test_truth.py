@@ -20,7 +20,7 @@ def packaged() -> bytes:
     return (files("adaptive_audit.audit") / TRUTH_FILE).read_bytes()
 
 
-def test_the_file_is_what_its_generator_writes(tmp_path, monkeypatch):
+def test_the_file_is_what_its_generator_writes(tmp_path):
     """Every plant and rule comes from the stated construction: rerunning the
     generator (its own seed) writes the committed file byte for byte."""
     spec = importlib.util.spec_from_file_location(
@@ -28,9 +28,7 @@ def test_the_file_is_what_its_generator_writes(tmp_path, monkeypatch):
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     target = tmp_path / "truth.json"
-    monkeypatch.setattr(module, "TARGET", target)
-    monkeypatch.setattr(module, "ROOT", tmp_path)
-    module.main()
+    module.main(target=target)
     assert target.read_bytes() == packaged()
 
 

@@ -106,14 +106,21 @@ for scenario, audit in audits.items():
 # candidate by **cross-validation** (Stone 1974; Ljung 1999, Ch. 16; Söderström and
 # Stoica 1989, Ch. 11): the window is split into its reference periods, each period is
 # predicted by a fit on the others, and the score is the RMS of those held-out
-# predictions. A column that fits noise in some periods does not predict another.
+# predictions. A column that fits noise, or an aperiodic input, in some periods does
+# not predict another. What this cannot test: in periodic steady state the periods are
+# near-replicas, so *which* periodic shape explains the residual is decided by the fit,
+# not out of sample; nearly collinear terms can then share it, and the audit names them
+# together. The held-out RMS of the model chosen is also the one that chose it, so it
+# is optimistic (Stone 1974 keeps choice and assessment apart).
 # Forward selection adds the best candidate only while it lowers the held-out RMS by
 # at least the fraction printed below, stops once the residual is below the
 # calibrated level, and among candidates within a factor of the best prefers the
 # simplest (a lag or a single term, then a sinusoid, then the periodic input).
 #
-# Why several periods: over one period an input at a nearby frequency is almost a
-# function of the reference, so it can pass for a lag; over four it decorrelates.
+# Why several periods: an input at a frequency $\omega + \delta$ keeps its phase to the
+# reference within $\delta \cdot 2\pi/\omega$ over one period, so there it is almost a
+# function of the reference and can pass for a lag; over $n$ periods the phase drifts
+# $n$ times as far, and the fit can tell the two apart.
 #
 # The monitors the audit reports are the fitted $k\hat\tau$ (the **lag** monitor,
 # against the fast-actuator rule $k\tau \le 0.1$ of singular perturbation), the held-out
@@ -293,11 +300,13 @@ claim("the basis (x, sin x) is inconclusive and names a reference that would exc
 # Read the verdicts as a design report would. A term of $x$ that the basis lacks is a
 # wrong model class, and the audit says which shape explains it. A disturbance or
 # noise is $\Delta$: the structure holds and the proof needs a bound. The last two are
-# honest refusals. A disturbance at $3\omega$ lands on the reference's own harmonics,
-# where an odd state term such as $x^3$ would also put its residual under a
-# one-frequency reference: Section 8's indistinguishability, and the audit says so
-# instead of guessing, and suggests a reference frequency that would separate them. On
-# $|x| \le 0.6$, $\sin x$ is almost $x$, so the reference cannot tell the two
+# honest refusals. A disturbance at $3\omega$ lands on the reference's own harmonics:
+# with $x \approx r = A\sin\omega t$, $\sin 3\omega t = 3\sin\omega t - 4\sin^3\omega t$ is
+# a combination of $r$ and $r^3$, so much of it is absorbed into $\hat\theta$ of the basis
+# $(x, x^3)$, and what is left is periodic at the harmonics, as a structure outside the
+# candidates would be: Section 8's indistinguishability. The audit says so instead of
+# guessing, and suggests a reference frequency that would separate them. On
+# $|x| \le 1$, $\sin x$ is almost $x$, so the reference cannot tell the two
 # coefficients apart; the audit names the direction it does not see and a larger
 # amplitude that would.
 #
@@ -368,8 +377,10 @@ claim("the unexplained residual with d(t) is at least three times its threshold 
       smallest=min(r[3] for r in table))
 
 # %% [markdown]
-# The lag monitor follows $k\tau$ and flags exactly when the actuator is too slow for
-# the rule $k\tau \le 0.1$; what the basis leaves holds the disturbance at every $\tau$
+# In this table (no sensor noise) the lag monitor follows $k\tau$ and flags exactly when
+# the actuator is too slow for the rule $k\tau \le 0.1$ (with noise, a lag that lowers
+# the held-out residual by less than the selection's 10 % is not named: a limitation of
+# the relative rule); what the basis leaves holds the disturbance at every $\tau$
 # and the lag's share once it grows, and the comparison assigns each part. So an actuator
 # fast enough for the nominal model leaves a plant whose *structure* is right, and the
 # verdict says what remains: a bounded exogenous input, which needs a stated residual

@@ -34,7 +34,7 @@ from adaptive_audit.monitors import (
     identify_plant,
     window_samples,
 )
-from adaptive_audit.monitors.hypotheses import compare_hypotheses
+from adaptive_audit.monitors.hypotheses import IMPROVEMENT, compare_hypotheses
 from adaptive_audit.simulate import Trajectory, simulate
 
 __all__ = ["audit_plant"]
@@ -293,6 +293,12 @@ def audit_plant(config: Configuration | None = None,
         f"the fit holds on the range the run visited (|x + n| <= {peak_state:.3g}): a term "
         "the basis reproduces there is not seen; a wider reference tests beyond it",
     ]
+    if compared is not None and compared.held_out > limits.unexplained_residual:
+        limitations.append(
+            f"the residual no hypothesis explains (held-out RMS {compared.held_out:.2g}) can "
+            "hide a lag or a term that would lower it by less than the selection's "
+            f"{IMPROVEMENT:.0%}: the rule is relative, so under noise a material structure "
+            "can go unnamed")
     if compared is not None and math.isfinite(compared.lag_blind):
         limitations.append(
             f"a lag shorter than k tau = {cfg.feedback_gain * compared.lag_blind:.2g} "
@@ -355,7 +361,8 @@ def audit_plant(config: Configuration | None = None,
                 "bound its share of Delta, tau_max sup|u_c'|, and add a robust "
                 "modification (notebook 03)")
             exogenous.append(f"the fast lag's -tau u_c' (tau_hat = {tau_hat:.2g} s)")
-        if term:
+        terms = [c for c in compared.selected if c.kind == "term"]
+        if len(terms) == 1:
             revise.append(
                 f"a term outside the basis: the residual is a function of x, best matched "
                 f"by {_term(term)} (held-out RMS "
@@ -363,6 +370,18 @@ def audit_plant(config: Configuration | None = None,
             fix[revise[-1]] = (
                 f"add {term.label} to the basis (or a function that spans it on "
                 "the domain) and derive the design again; then rerun the audit")
+            failed.append(5)
+        elif terms:
+            joint = " + ".join(_term(c) for c in terms)
+            revise.append(
+                f"a term outside the basis: the residual is a function of x that no single "
+                f"shape of the dictionary matches; jointly {joint} (held-out RMS "
+                f"{compared.basis_held_out:.2g} -> {terms[-1].held_out:.2g}), terms nearly "
+                "collinear on the range visited, so the shape is not determined")
+            fix[revise[-1]] = (
+                "find the missing function of x from the plant's physics (these terms "
+                "only approximate it on the range visited), add it to the basis and derive "
+                "the design again; then rerun the audit")
             failed.append(5)
         if sinusoid:
             amplitude = math.hypot(*sinusoid.coefficients)
@@ -376,11 +395,12 @@ def audit_plant(config: Configuration | None = None,
                 "(Section 6, notebook 03)")
         if periodic and not lag.flagged:
             inconclusive.append(
-                "the residual is periodic at the reference's harmonics and neither a lag "
-                "nor a term in x explains it: an input at a harmonic of the reference and "
-                "a structure outside the candidates read the same under a one-frequency "
-                "reference (Section 8); rerun at a reference frequency that is not a "
-                f"harmonic ratio of the residual's, e.g. {_other_frequency(cfg):.3g} rad/s")
+                "the residual is periodic at the reference's harmonics, and a free periodic "
+                "input explains it better than a lag or a single term in x: an input at a "
+                "harmonic of the reference and a structure outside the candidates read the "
+                "same under a one-frequency reference (Section 8); rerun at a reference "
+                "frequency that is not a harmonic ratio of the residual's, e.g. "
+                f"{_other_frequency(cfg):.3g} rad/s")
             fix[inconclusive[-1]] = (
                 "rerun at the reference frequency suggested, then audit again")
         if compared.held_out > limits.unexplained_residual:
@@ -388,8 +408,8 @@ def audit_plant(config: Configuration | None = None,
                              f"{compared.held_out:.2g})")
             robust.append(f"an exogenous residual of no single frequency (held-out RMS "
                           f"{compared.held_out:.2g} > {limits.unexplained_residual:.2g}: "
-                          "sensor noise or a random disturbance) is present, Delta of "
-                          "Section 6")
+                          "sensor noise or a random disturbance, or structure outside the "
+                          "candidates) is present, Delta of Section 6")
             fix[robust[-1]] = (
                 "declare its bound, and add a robust modification (a dead zone "
                 "above the noise level, or sigma; Section 6, notebook 03)")

@@ -1,9 +1,11 @@
 """The truth screen: the audit on plants whose cause is known by construction.
 
 The plants and the verdicts that count as right are in the package's
-``screen_truth.json``, written from each plant's construction before the audit ran
-on any of them (``tools/write_screen_truth.py`` in the source tree states the rules:
-what makes a lag, a term, a disturbance or noise material).  This module reads the
+``screen_truth.json``, written from each plant's construction alone
+(``tools/write_screen_truth.py`` in the source tree states the rules: what makes a
+lag, a term, a disturbance or noise material).  The screen served the audit's
+development: the rules were written before its first run, and the file's history
+(its commits) records every change of a rule since.  This module reads the
 file and never writes it.  :func:`screen_truth` audits every plant and judges each
 verdict against the plant's rules; :class:`TruthScreen` holds the rows and the
 confusion matrix (cause against verdict).
@@ -22,6 +24,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from importlib.resources import files
+from pathlib import Path
 from typing import Any
 
 from adaptive_audit.audit.findings import Verdict
@@ -130,9 +133,11 @@ class TruthScreen:
         return tuple(r for r in self.rows if r.right is False)
 
 
-def load_truth() -> TruthFile:
-    """Read the truth file (its plants in the file's order)."""
-    text = (files("adaptive_audit.audit") / TRUTH_FILE).read_text(encoding="utf-8")
+def load_truth(path: str | Path | None = None) -> TruthFile:
+    """Read the truth file (its plants in the file's order): the package's, or ``path``
+    (another screen written by the same generator, e.g. with another seed)."""
+    source = (files("adaptive_audit.audit") / TRUTH_FILE) if path is None else Path(path)
+    text = source.read_text(encoding="utf-8")
     document = json.loads(text)
     plants = tuple(TruthPlant(
         p["id"], p["group"], p["scenario"], p["changes"], p["causes"], p["separable"],
@@ -181,7 +186,8 @@ def _audit_plants(plants: tuple[TruthPlant, ...],
 def screen_truth(thresholds: AuditThresholds | None = None,
                  plants: tuple[TruthPlant, ...] | None = None,
                  progress: Callable[[int, int], None] | None = None,
-                 workers: int | None = None) -> TruthScreen:
+                 workers: int | None = None,
+                 truth: TruthFile | None = None) -> TruthScreen:
     """Audit every plant of the truth file and judge each verdict.
 
     Parameters
@@ -195,6 +201,9 @@ def screen_truth(thresholds: AuditThresholds | None = None,
     workers : int, optional
         Local processes to audit on (one, in this process, when omitted); each
         plant's verdict is the same either way.
+    truth : TruthFile, optional
+        Another truth file (:func:`load_truth` with a path); the package's when
+        omitted.
 
     Returns
     -------
@@ -204,7 +213,7 @@ def screen_truth(thresholds: AuditThresholds | None = None,
     """
     from adaptive_audit.parallel import run_chunks
 
-    truth = load_truth()
+    truth = load_truth() if truth is None else truth
     chosen = truth.plants if plants is None else plants
     size = max(1, min(_CHUNK, len(chosen)))
     chunks = [chosen[i:i + size] for i in range(0, len(chosen), size)]

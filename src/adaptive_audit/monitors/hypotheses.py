@@ -24,11 +24,17 @@ the basis (:data:`~adaptive_audit.models.BASIS_FUNCTIONS` less the basis), a
 sinusoid ``sin, cos (nu t)`` at a frequency found in the residual's spectrum for an
 exogenous input.  Hypotheses are compared by **cross-validation over whole
 reference periods**: each period in turn is predicted by the fit to the others
-(Ljung, 1999, Sec. 16.5; Soderstrom and Stoica, 1989, Sec. 11.3).  A shape picked
-out of a dictionary because it happens to fit one stretch of data does not predict
-another, so the choice among the dictionary's terms is paid for by the held-out
-error, not by a significance level that would have to be corrected for the number
-of terms tried.
+(Stone, 1974; Ljung, 1999, Ch. 16; Soderstrom and Stoica, 1989, Ch. 11; the
+instrumental-variable fit itself, Soderstrom and Stoica, 1989, Ch. 8).  What this
+tests, and what it does not: a column that fits noise, or an aperiodic input, in
+some periods does not predict another, so such a choice is paid for by the
+held-out error.  In periodic steady state, though, the periods are near-replicas,
+and any periodic shape fitted on three predicts the fourth: the choice *among*
+periodic shapes (which term of the dictionary) is decided by the fit, not tested
+out of sample, and nearly collinear terms can share a residual (the audit then
+names them together).  The lag's ``tau`` and a sinusoid's frequency are fitted on
+the whole window, and the held-out RMS of the model chosen is the one that chose
+it: both make the reported held-out RMS optimistic.
 
 Forward selection: starting from the basis, the candidate that most lowers the
 held-out RMS is added while it lowers it by at least :data:`IMPROVEMENT`, until

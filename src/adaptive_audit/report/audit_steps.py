@@ -321,7 +321,7 @@ def screen_known_causes(settings: ReportSettings, earlier: Mapping[str, Any],
     """The truth screen: plants whose cause is known by construction, judged.
 
     The plants and what is right for each come from the package's truth file
-    (:mod:`adaptive_audit.audit.truth`), written before the audit ran on them; the
+    (:mod:`adaptive_audit.audit.truth`), from each plant's construction; the
     audit judges against the settings' thresholds.  The data: the confusion matrix
     (cause against verdict), the share of right verdicts per group of plants, and
     every wrong one.
