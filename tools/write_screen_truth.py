@@ -268,6 +268,44 @@ def main(seed: int = SEED, target: Path | None = None) -> None:
         changes.update(disturbance_amplitude=amplitude, disturbance_frequency=round(nu, 4))
         add("disturbance", "matched", changes,
             {"disturbance": grade(disturbance_size(amplitude, nu))})
+    # sensor noise with a lag, a term or a disturbance, drawn last: the noise raises the
+    # residual every candidate is measured against, and a material cause must still be
+    # found under it
+    for _ in range(8):
+        changes = base()
+        k_tau = float(np.exp(rng.uniform(math.log(0.15), math.log(1.0))))
+        lag(changes, k_tau)
+        amplitude = round(float(np.exp(rng.uniform(math.log(0.005), math.log(0.05)))), 5)
+        changes["noise_amplitude"] = amplitude
+        add("lag+noise", "hidden", changes,
+            {"lag": lag_grade(k_tau), "noise": grade(noise_size(amplitude,
+                                                                changes["noise_seed"]))})
+    noisy_shapes = ["x^2", "1", "x|x|", "cos(x)"]
+    for index in range(8):
+        changes = base()
+        shape = noisy_shapes[index % len(noisy_shapes)]
+        coefficient = round(float(rng.choice([-1, 1]) * rng.uniform(0.2, 0.8)), 4)
+        amplitude = round(float(np.exp(rng.uniform(math.log(0.005), math.log(0.05)))), 5)
+        changes.update(unmodeled_term=shape, unmodeled_coefficient=coefficient,
+                       noise_amplitude=amplitude)
+        size = term_size(shape, coefficient, ("x", "x^3"), changes["reference_amplitude"])
+        add("term+noise", "matched", changes,
+            {"term": grade(size), "noise": grade(noise_size(amplitude, changes["noise_seed"]))},
+            note=f"unreproducible RMS {size:.3g}")
+    made = 0
+    while made < 4:
+        changes = base()
+        nu = float(np.exp(rng.uniform(math.log(0.5), math.log(12.0))))
+        if harmonic_distance(nu, changes["reference_frequency"]) < 2.0:
+            continue
+        amplitude = round(float(rng.uniform(0.05, 0.3)), 4)
+        noise = round(float(np.exp(rng.uniform(math.log(0.005), math.log(0.05)))), 5)
+        changes.update(disturbance_amplitude=amplitude, disturbance_frequency=round(nu, 4),
+                       noise_amplitude=noise)
+        add("disturbance+noise", "matched", changes,
+            {"disturbance": grade(disturbance_size(amplitude, nu)),
+             "noise": grade(noise_size(noise, changes["noise_seed"]))})
+        made += 1
     document = {
         "about": __doc__.split("\n\n")[0],
         "seed": seed, "material": MATERIAL, "immaterial": IMMATERIAL,
