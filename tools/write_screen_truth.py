@@ -306,6 +306,23 @@ def main(seed: int = SEED, target: Path | None = None) -> None:
             {"disturbance": grade(disturbance_size(amplitude, nu)),
              "noise": grade(noise_size(noise, changes["noise_seed"]))})
         made += 1
+    # louder noise, 0.04 to 0.08, drawn last: what a relative improvement rule misses
+    for index in range(12):
+        changes = base()
+        amplitude = round(float(rng.uniform(0.04, 0.08)), 5)
+        changes["noise_amplitude"] = amplitude
+        noise = grade(noise_size(amplitude, changes["noise_seed"]))
+        if index % 2 == 0:
+            k_tau = float(np.exp(rng.uniform(math.log(0.15), math.log(1.0))))
+            lag(changes, k_tau)
+            add("lag+loud-noise", "hidden", changes, {"lag": lag_grade(k_tau), "noise": noise})
+        else:
+            shape = noisy_shapes[(index // 2) % len(noisy_shapes)]
+            coefficient = round(float(rng.choice([-1, 1]) * rng.uniform(0.3, 0.8)), 4)
+            changes.update(unmodeled_term=shape, unmodeled_coefficient=coefficient)
+            size = term_size(shape, coefficient, ("x", "x^3"), changes["reference_amplitude"])
+            add("term+loud-noise", "matched", changes, {"term": grade(size), "noise": noise},
+                note=f"unreproducible RMS {size:.3g}")
     document = {
         "about": __doc__.split("\n\n")[0],
         "seed": seed, "material": MATERIAL, "immaterial": IMMATERIAL,
