@@ -57,6 +57,31 @@ def test_a_lag_is_selected_with_tau_to_first_order(tau):
     assert found.selected[0].coefficients[0] == pytest.approx(tau, rel=0.1)
 
 
+@pytest.mark.parametrize("k_tau", [0.2, 0.5, 1.0])
+def test_sensor_noise_does_not_pull_the_lag_towards_zero(k_tau):
+    """Noise of RMS 0.04 reaches u_c, and so the lag's column, through the feedback
+    of the measured state; tau is still found, within 20 % of the configuration's
+    (over noise seeds 0-3 at RMS 0.02 and 0.04 the error's RMS is about 5 %)."""
+    tau = k_tau / 3.0
+    found = compare("hidden", actuator_time_constant=tau, noise_amplitude=0.04, noise_seed=1)
+    assert found.selected[0].kind == "lag"
+    assert found.tau_hat == pytest.approx(tau, rel=0.2)
+
+
+def test_a_long_lag_is_found_among_several_fixed_points():
+    """k tau = 1.37 at omega = 1.08 rad/s: the fit's coefficient equals the tau its
+    column is built with at more than one tau; the one that fits is the plant's."""
+    tau = 0.636713
+    run = simulate(Configuration(
+        theta1=1.394, theta2=-0.7051, feedback_gain=2.1495, gamma1=5.5553, gamma2=2.0832,
+        reference_amplitude=0.8623, reference_frequency=1.0829, x0=-0.0607,
+        noise_amplitude=0.00123, noise_seed=1, disturbance_amplitude=0.0,
+        actuator_time_constant=tau, final_time=LONG), "hidden")
+    found = compare_hypotheses(run, material=MATERIAL)
+    assert [c.kind for c in found.selected] == ["lag"]
+    assert found.tau_hat == pytest.approx(tau, rel=0.02)
+
+
 def test_a_negative_lag_is_refused():
     """An input at a nearby frequency in quadrature fits a lag only with tau < 0."""
     found = compare(disturbance_amplitude=0.2, disturbance_frequency=0.7)

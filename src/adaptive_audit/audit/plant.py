@@ -195,7 +195,7 @@ def audit_plant(config: Configuration | None = None,
         outside.append(f"sensor noise of RMS {cfg.noise_amplitude:g}")
     window_text = f"[{ident.start:.3g}, {ident.end:.3g}] s"
     explained = ", then ".join(
-        f"{c.label} (held-out RMS {c.held_out:.2g})" for c in compared.selected) \
+        f"{c.label} (held-out RMS {_rms(c.held_out)})" for c in compared.selected) \
         if compared else ""
 
     answers = (
@@ -295,7 +295,7 @@ def audit_plant(config: Configuration | None = None,
     ]
     if compared is not None and compared.held_out > limits.unexplained_residual:
         limitations.append(
-            f"the residual no hypothesis explains (held-out RMS {compared.held_out:.2g}) can "
+            f"the residual no hypothesis explains (held-out RMS {_rms(compared.held_out)}) can "
             "hide a lag or a term that would lower it by less than the selection's "
             f"{IMPROVEMENT:.0%}: the rule is relative, so under noise a material structure "
             "can go unnamed")
@@ -366,7 +366,7 @@ def audit_plant(config: Configuration | None = None,
             revise.append(
                 f"a term outside the basis: the residual is a function of x, best matched "
                 f"by {_term(term)} (held-out RMS "
-                f"{compared.basis_held_out:.2g} -> {term.held_out:.2g})")
+                f"{_rms(compared.basis_held_out)} -> {_rms(term.held_out)})")
             fix[revise[-1]] = (
                 f"add {term.label} to the basis (or a function that spans it on "
                 "the domain) and derive the design again; then rerun the audit")
@@ -376,7 +376,7 @@ def audit_plant(config: Configuration | None = None,
             revise.append(
                 f"a term outside the basis: the residual is a function of x that no single "
                 f"shape of the dictionary matches; jointly {joint} (held-out RMS "
-                f"{compared.basis_held_out:.2g} -> {terms[-1].held_out:.2g}), terms nearly "
+                f"{_rms(compared.basis_held_out)} -> {_rms(terms[-1].held_out)}), terms nearly "
                 "collinear on the range visited, so the shape is not determined")
             fix[revise[-1]] = (
                 "find the missing function of x from the plant's physics (these terms "
@@ -405,9 +405,9 @@ def audit_plant(config: Configuration | None = None,
                 "rerun at the reference frequency suggested, then audit again")
         if compared.held_out > limits.unexplained_residual:
             exogenous.append(f"a residual no hypothesis explains (held-out RMS "
-                             f"{compared.held_out:.2g})")
+                             f"{_rms(compared.held_out)})")
             robust.append(f"an exogenous residual of no single frequency (held-out RMS "
-                          f"{compared.held_out:.2g} > {limits.unexplained_residual:.2g}: "
+                          f"{_rms(compared.held_out)} > {limits.unexplained_residual:.2g}: "
                           "sensor noise or a random disturbance, or structure outside the "
                           "candidates) is present, Delta of Section 6")
             fix[robust[-1]] = (
@@ -454,6 +454,11 @@ def audit_plant(config: Configuration | None = None,
                            ident, budget, simulation, run, tuple(notes), compared,
                            tuple(exogenous), tuple(limitations),
                            tuple(fix[reason] for reason in reasons))
+
+
+def _rms(value: float) -> str:
+    """A held-out RMS [x/s] for the verdict's text, as zero below :data:`RESOLVED`."""
+    return rounded(value, ".2g", floor=RESOLVED)
 
 
 def _term(candidate) -> str:

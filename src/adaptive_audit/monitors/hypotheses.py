@@ -17,8 +17,8 @@ state-variable filter ``F(s) = lambda^2/(s + lambda)^2`` of
     F (x' - u_c) = theta^T F phi(x) + sum_j beta_j F h_j + F w,              (H)
 
 where each hypothesis adds its own columns ``h_j``: ``-s/(tau s + 1) u_c`` for a lag
-(coefficient ``tau``, the column built with the ``tau`` that best explains the target
-with the basis, searched on a grid and refined), a
+(coefficient ``tau``, the column built with the ``tau`` that its own
+instrumental-variable fit returns), a
 candidate ``psi(x)`` from a dictionary of even and odd shapes for a term outside
 the basis (:data:`~adaptive_audit.models.BASIS_FUNCTIONS` less the basis), a
 sinusoid ``sin, cos (nu t)`` at a frequency found in the residual's spectrum for an
@@ -39,8 +39,9 @@ it: both make the reported held-out RMS optimistic.
 Forward selection: starting from the basis, the candidate that most lowers the
 held-out RMS is added while it lowers it by at least :data:`IMPROVEMENT`, until
 the held-out RMS is below the material level (the calibrated threshold).  Among
-candidates that improve enough and whose held-out RMS lies within
-:data:`PARSIMONY` of the best, a
+candidates that improve enough and are as good as the best (a held-out RMS within
+:data:`PARSIMONY` of the best's, and at least ``1/PARSIMONY^2`` of the squared
+error the best removes: under sensor noise every model's RMS is alike), a
 one-column structural explanation (a lag, a term in ``x``) is preferred to a
 sinusoid pair, and a sinusoid pair to the six columns of a free periodic input.
 
@@ -77,9 +78,10 @@ from adaptive_audit.simulate import Trajectory
 __all__ = ["IMPROVEMENT", "PARSIMONY", "HARMONICS", "Candidate", "HypothesisComparison",
            "compare_hypotheses"]
 
-#: The longest lag [s] the comparison searches for, and its grid's size.
+#: The longest lag [s] the comparison fits, and the size of the grid that
+#: brackets its fit.
 _LONGEST_LAG = 20.0
-_LAG_GRID = 40
+_LAG_GRID = 30
 
 #: How far [frequency bins of the window] from a harmonic of the reference the
 #: residual's spectral peak is looked for, and the closest a refined sinusoid may be.
@@ -96,6 +98,9 @@ PARSIMONY = 1.25
 #: Harmonics of the reference (0 to this) that a function of ``x`` fills in steady
 #: state; spectral peaks near them are not searched for an exogenous sinusoid.
 HARMONICS = 3
+
+#: The most terms forward selection adds.
+_STEPS = 3
 
 #: Sample spacing the comparison works at [s]: the filtered signals have no content
 #: above ``lambda`` = 10 rad/s worth resolving finer.
@@ -232,16 +237,22 @@ def _fit(columns: np.ndarray, instruments: np.ndarray, target: np.ndarray) -> np
     return np.linalg.lstsq(projected, target, rcond=None)[0]
 
 
-def _held_out(columns: np.ndarray, instruments: np.ndarray, target: np.ndarray,
-              folds: np.ndarray, count: int) -> float:
-    """RMS of each fold's target predicted by the fit to the other folds."""
-    total = 0.0
+def _squared_errors(columns: np.ndarray, instruments: np.ndarray, target: np.ndarray,
+                    folds: np.ndarray, count: int) -> np.ndarray:
+    """Each sample's squared error, its fold predicted by the fit to the other folds."""
+    errors = np.empty(len(target))
     for fold in range(count):
         train = folds != fold
         beta = _fit(columns[train], instruments[train], target[train])
-        miss = target[~train] - columns[~train] @ beta
-        total += float(miss @ miss)
-    return math.sqrt(total / len(target))
+        errors[~train] = (target[~train] - columns[~train] @ beta) ** 2
+    return errors
+
+
+def _held_out(columns: np.ndarray, instruments: np.ndarray, target: np.ndarray,
+              folds: np.ndarray, count: int) -> float:
+    """RMS of each fold's target predicted by the fit to the other folds."""
+    return math.sqrt(float(np.mean(_squared_errors(columns, instruments, target, folds,
+                                                   count))))
 
 
 def _excitation(columns: np.ndarray, instruments: np.ndarray) -> tuple[float, np.ndarray]:
@@ -290,8 +301,8 @@ def compare_hypotheses(run: Trajectory, *, material: float,
     -------
     HypothesisComparison
     """
-    from scipy.optimize import minimize_scalar  # here: scipy loads slowly, and
-    from scipy.signal import lfilter  # importing the package should not pay for it
+    from scipy.optimize import brentq  # here: scipy loads slowly, and importing the
+    from scipy.signal import lfilter  # package should not pay for it
 
     cfg = run.config
     start, end = monitor_window(cfg, end=float(run.time[-1]), settling=settling,
@@ -347,37 +358,42 @@ def compare_hypotheses(run: Trajectory, *, material: float,
         return columns_by_tau[tau]
 
     def fit_lag(g: np.ndarray, z: np.ndarray) -> tuple[float, np.ndarray]:
-        """The lag that best explains the target with the columns ``g``: ``(tau, column)``.
+        """The lag that explains the target with the columns ``g``: ``(tau, column)``.
 
         The lag exactly, ``z - u_c = -tau s/(tau s + 1) u_c``: the first-order column
         ``-tau u_c'`` underestimates tau by O((omega tau)^2), which at k tau ~ 1
         reads as a residual.  Where the first-order coefficient is not positive it is
         returned with its column (no lag; a negative one is refused by the caller).
-        Else tau minimises the misfit of ``target - tau column(tau)`` on a logarithmic
-        grid, refined by a bounded scalar search between the grid's neighbours (the
-        misfit need not be convex).
+        Else tau is a fixed point of the instrumental-variable fit: the column is
+        built with tau, and its fitted coefficient must be tau again (an
+        instrumental-variable estimate of a model nonlinear in tau, Soderstrom and
+        Stoica, 1989, Ch. 8); of several fixed points above the first-order
+        estimate, the one that leaves the smallest residual.  Being an IV fit, it stays
+        consistent where feedback of the measured state puts sensor noise into
+        ``u_c`` and so into the lag's column (errors in the variables, which bias a
+        least-squares search for tau).
         """
         first = float(_fit(np.hstack([g, first_order]), z, target)[-1])
         if not first > 0:
             return first, first_order
-        # the fit is linear in the target: its matrix, once, for every tau
-        projected = z @ np.linalg.lstsq(z, g, rcond=None)[0]
-        solve = np.linalg.pinv(projected)
+
+        def excess(tau: float) -> float:
+            return float(_fit(np.hstack([g, exact_column(tau)]), z, target)[-1]) - tau
 
         def misfit(tau: float) -> float:
-            shifted = target - tau * exact_column(tau)[:, 0] if tau > 0 else target
-            left = shifted - g @ (solve @ shifted)
-            return float(np.sqrt(np.mean(left**2)))
+            g_tau = np.hstack([g, exact_column(tau)])
+            return float(np.mean((target - g_tau @ _fit(g_tau, z, target)) ** 2))
 
-        grid = np.concatenate([[0.0], np.geomspace(1e-3, _LONGEST_LAG, _LAG_GRID)])
-        misfits = [misfit(float(tau)) for tau in grid]
-        best = int(np.argmin(misfits))
-        if best == 0:
-            return 0.0, first_order
-        left, right = float(grid[best - 1]), float(grid[min(best + 1, len(grid) - 1)])
-        found = minimize_scalar(misfit, bounds=(left, right), method="bounded",
-                                options={"xatol": 1e-6 * right})
-        tau = float(found.x) if found.fun <= misfits[best] else float(grid[best])
+        # every fixed point above the first-order estimate, bracketed on a
+        # logarithmic grid and found by Brent's method; the one that fits best
+        grid = np.geomspace(min(first, _LONGEST_LAG), _LONGEST_LAG, _LAG_GRID)
+        values = [excess(float(tau)) for tau in grid]
+        roots = [float(brentq(excess, grid[i], grid[i + 1], xtol=1e-9, rtol=1e-7))
+                 for i in range(len(grid) - 1)
+                 if values[i] == 0 or values[i] * values[i + 1] < 0]
+        if not roots:
+            roots = [float(grid[int(np.argmin(np.abs(values)))])]
+        tau = min(roots, key=misfit)
         return tau, exact_column(tau)
 
     # what a plant without a lag reads: the linear first-order fit with the basis
@@ -439,68 +455,74 @@ def compare_hypotheses(run: Trajectory, *, material: float,
     # first-order column), not on the shape of whatever tau the data gave
     lag_excitation, weakest_lag = _excitation(np.hstack([base_g, first_order]), base_z)
 
+    def rms(errors: np.ndarray) -> float:
+        return math.sqrt(float(errors.mean()))
+
+    def scored(kind: str, label: str, g: np.ndarray, z: np.ndarray, width: int,
+               frequency: float = math.nan) -> tuple[Candidate, np.ndarray, np.ndarray,
+                                                     np.ndarray]:
+        """A candidate with its columns: its fit over the window, its fold errors."""
+        coefficients = _fit(g, z, target)
+        errors = _squared_errors(g, z, target, folds, count)
+        return (Candidate(kind, label, rms(errors),
+                          tuple(float(c) for c in coefficients[-width:]), frequency),
+                g, z, errors)
+
     chosen_g, chosen_z = base_g, base_z
-    basis_held = _held_out(chosen_g, chosen_z, target, folds, count)
-    held = basis_held
+    errors = _squared_errors(chosen_g, chosen_z, target, folds, count)
+    basis_held = held = rms(errors)
     selected: list[Candidate] = []
     tried: tuple[Candidate, ...] = ()
     negative_lag = math.nan
     order = {"lag": 0, "term": 0, "sinusoid": 1, "periodic": 2}
-    for _step in range(3):
+    for _step in range(_STEPS):
         if held <= material:
             break
         beta = _fit(chosen_g, chosen_z, target)
         residual = target - chosen_g @ beta
-        options: list[tuple[Candidate, np.ndarray, np.ndarray]] = []
+        options = []
         kinds = {c.kind for c in selected}
         if "lag" not in kinds:
             # the lag fitted afresh with the model so far (a term can mask it)
             tau_step, column = fit_lag(chosen_g, chosen_z)
             if tau_step > 0:
-                g = np.hstack([chosen_g, column])
-                coefficients = _fit(g, chosen_z, target)
-                options.append((Candidate("lag", "-tau u_c'", _held_out(
-                    g, chosen_z, target, folds, count), (float(coefficients[-1]),)),
-                    g, chosen_z))
+                options.append(scored("lag", "-tau u_c'", np.hstack([chosen_g, column]),
+                                      chosen_z, 1))
             elif tau_step < 0 and not selected:
                 negative_lag = tau_step
         used = {c.label for c in selected}
         for name in term_names:
-            if name in used:
-                continue
-            g = np.hstack([chosen_g, term_columns[name]])
-            z = np.hstack([chosen_z, term_instruments[name]])
-            coefficients = _fit(g, z, target)
-            options.append((Candidate("term", name, _held_out(g, z, target, folds, count),
-                                      (float(coefficients[-1]),)), g, z))
+            if name not in used:
+                options.append(scored("term", name, np.hstack([chosen_g, term_columns[name]]),
+                                      np.hstack([chosen_z, term_instruments[name]]), 1))
         nu = peak_frequency(residual)
         if nu is not None:
             pair = sinusoid_columns(nu)
-            g, z = np.hstack([chosen_g, pair]), np.hstack([chosen_z, pair])
-            coefficients = _fit(g, z, target)
-            options.append((Candidate("sinusoid", f"sin/cos({nu:.3g} t)",
-                                      _held_out(g, z, target, folds, count),
-                                      tuple(float(c) for c in coefficients[-2:]), nu),
-                            g, z))
+            options.append(scored("sinusoid", f"sin/cos({nu:.3g} t)",
+                                  np.hstack([chosen_g, pair]), np.hstack([chosen_z, pair]),
+                                  2, nu))
         if periodic_g.shape[1] and "periodic" not in kinds:
-            g, z = np.hstack([chosen_g, periodic_g]), np.hstack([chosen_z, periodic_g])
-            coefficients = _fit(g, z, target)
-            options.append((Candidate("periodic", f"harmonics 1-{HARMONICS} of omega",
-                                      _held_out(g, z, target, folds, count),
-                                      tuple(float(c) for c in coefficients[-6:])), g, z))
+            options.append(scored("periodic", f"harmonics 1-{HARMONICS} of omega",
+                                  np.hstack([chosen_g, periodic_g]),
+                                  np.hstack([chosen_z, periodic_g]), periodic_g.shape[1]))
         if not options:
             break
         options.sort(key=lambda item: item[0].held_out)
         if not selected:
             tried = tuple(item[0] for item in options)
-        best = options[0][0].held_out
-        if best > (1 - IMPROVEMENT) * held:
+        real = [item for item in options
+                if item[3].mean() <= (1 - IMPROVEMENT) ** 2 * errors.mean()]
+        if not real:
             break
-        # the simplest among those that improve enough and are within PARSIMONY of the best
-        simple = min((item for item in options if item[0].held_out <= PARSIMONY * best
-                      and item[0].held_out <= (1 - IMPROVEMENT) * held),
-                     key=lambda item: (order[item[0].kind], item[0].held_out))
-        candidate, chosen_g, chosen_z = simple
+        best = real[0][0].held_out
+        gain = errors.mean() - real[0][3].mean()
+        # the simplest among those that improve enough and are as good as the best: a
+        # held-out RMS within PARSIMONY of the best's, and (where noise gives every
+        # model a similar RMS) at least 1/PARSIMONY^2 of the squared error it removes
+        candidate, chosen_g, chosen_z, errors = min(
+            (item for item in real if item[0].held_out <= PARSIMONY * best
+             and errors.mean() - item[3].mean() >= gain / PARSIMONY**2),
+            key=lambda item: (order[item[0].kind], item[0].held_out))
         selected.append(candidate)
         held = candidate.held_out
     final = _fit(chosen_g, chosen_z, target)
