@@ -386,7 +386,9 @@ claim(f"strong leakage cuts the largest estimate by {100 * cut:.0f} %", 0.2 < cu
       unmodified=modified["none"][0], leakage=modified["leakage 1.0"][0])
 claim("projection keeps every estimate within its bound (to the integrator's 1e-6)",
       modified["projection |theta_hat| <= 0.5"][0] <= 0.5 + 1e-6)
-claim(f"in every variant the online k tau_hat is {min(ratios):.1f} to {max(ratios):.1f} "
+spread = (f"{min(ratios):.1f}" if f"{min(ratios):.1f}" == f"{max(ratios):.1f}"
+          else f"{min(ratios):.1f} to {max(ratios):.1f}")
+claim(f"in every variant the online k tau_hat is {spread} "
       "times the fast-actuator rule, and the verdict is revise",
       min(ratios) > 2 and all(v[3] == "revise the model class" for v in modified.values()))
 
