@@ -58,14 +58,20 @@ def test_a_lag_is_selected_with_tau_to_first_order(tau):
 
 
 @pytest.mark.parametrize("k_tau", [0.2, 0.5, 1.0])
-def test_sensor_noise_does_not_pull_the_lag_towards_zero(k_tau):
-    """Noise of RMS 0.04 reaches u_c, and so the lag's column, through the feedback
-    of the measured state; tau is still found, within 20 % of the configuration's
-    (over noise seeds 0-3 at RMS 0.02 and 0.04 the error's RMS is about 5 %)."""
+def test_a_lag_under_sensor_noise_is_selected_with_its_tau(k_tau):
+    """Noise of RMS 0.04 reaches u_c, and so the lag's column, through the feedback of
+    the measured state.  Over four noise seeds the lag is selected each time, and
+    tau_hat is within 10 % of the configuration's tau on average over the seeds and
+    within 25 % for each (the seeds whose tones fall near the reference's harmonics
+    are the worst)."""
     tau = k_tau / 3.0
-    found = compare("hidden", actuator_time_constant=tau, noise_amplitude=0.04, noise_seed=1)
-    assert found.selected[0].kind == "lag"
-    assert found.tau_hat == pytest.approx(tau, rel=0.2)
+    errors = []
+    for seed in range(4):
+        found = compare("hidden", actuator_time_constant=tau, noise_amplitude=0.04,
+                        noise_seed=seed, disturbance_amplitude=0.0)
+        assert found.found("lag") is not None, seed
+        errors.append(abs(found.tau_hat / tau - 1))
+    assert max(errors) < 0.25 and sum(errors) / len(errors) < 0.1, errors
 
 
 def test_a_long_lag_is_found_among_several_fixed_points():

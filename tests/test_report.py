@@ -203,7 +203,7 @@ def test_verdicts_are_the_audits(built):
 
 
 def test_truth_screen_meets_its_bars_and_the_readme_shows_it(built):
-    """The plants with known causes: the issue's bars, and the README's table and
+    """The plants with known causes: the screen's bars, and the README's table and
     counts are this run's (a change of the audit that moves a cell shows here)."""
     build, _, _ = built
     truth = build.evidence.data["truth"]

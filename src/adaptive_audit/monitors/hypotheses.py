@@ -91,7 +91,8 @@ _CLOSEST = 0.25
 #: A candidate is added only if it lowers the held-out RMS by this fraction.
 IMPROVEMENT = 0.1
 
-#: Candidates within this factor of the best held-out RMS count as equally good;
+#: Candidates within this factor of the best held-out RMS, and removing at least
+#: ``1/PARSIMONY^2`` of the squared error the best removes, count as equally good;
 #: the simplest of them is chosen.
 PARSIMONY = 1.25
 
@@ -365,13 +366,16 @@ def compare_hypotheses(run: Trajectory, *, material: float,
         reads as a residual.  Where the first-order coefficient is not positive it is
         returned with its column (no lag; a negative one is refused by the caller).
         Else tau is a fixed point of the instrumental-variable fit: the column is
-        built with tau, and its fitted coefficient must be tau again (an
-        instrumental-variable estimate of a model nonlinear in tau, Soderstrom and
-        Stoica, 1989, Ch. 8); of several fixed points above the first-order
-        estimate, the one that leaves the smallest residual.  Being an IV fit, it stays
-        consistent where feedback of the measured state puts sensor noise into
-        ``u_c`` and so into the lag's column (errors in the variables, which bias a
-        least-squares search for tau).
+        built with tau, and its fitted coefficient must be tau again (an iterated
+        instrumental-variable estimate of a model nonlinear in tau; Soderstrom and
+        Stoica, 1989, Ch. 8; in closed loop, Ch. 10).  The instruments, built from the
+        reference, are uncorrelated with the sensor noise, so to first order the noise
+        that feedback of the measured state puts into ``u_c`` does not bias tau as it
+        can bias a least-squares fit.  Of several fixed points above the first-order
+        estimate, the one that leaves the smallest in-sample residual is taken (a
+        least-squares choice among IV solutions).  Where the grid shows no fixed
+        point, tau is the grid's point nearest one; a first-order estimate beyond
+        :data:`_LONGEST_LAG` is clipped to it.
         """
         first = float(_fit(np.hstack([g, first_order]), z, target)[-1])
         if not first > 0:
