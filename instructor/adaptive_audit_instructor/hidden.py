@@ -119,7 +119,8 @@ HIDDEN_CHECKS: dict[int, tuple[Check, ...]] = {
               hint="use the arguments theta and x1_0, and stop at |x1| = 50")),
     4: (Check("xi", "xi_value", 2, "the mean-value point", hidden=True,
               expected=key.p4_xi, rel=1e-8, abs=1e-10,
-              hint="solve exp(theta x) - exp(theta_hat x) = x exp(xi x)(theta - theta_hat)"),),
+              hint="Section 7: with your multiplier m, solve f(x, theta) - f(x, theta_hat) "
+                   "= m(x, xi) (theta - theta_hat) for xi at other numbers"),),
     5: (Check("sup_hidden", "mismatch_sup", 2, "mismatch_sup at other tau", hidden=True,
               inputs=lambda v: [(t,) for t in P5_HIDDEN_TAUS],
               expected=lambda v: [key.mismatch_sup(t) for t in P5_HIDDEN_TAUS],
@@ -137,7 +138,8 @@ HIDDEN_CHECKS: dict[int, tuple[Check, ...]] = {
               inputs=lambda v: [(0.0,), (0.2,), (1.3,), (-2.0,)],
               expected=lambda v: [v["a"] * x - v["a"] / v["xbar"] ** 2 * x**3
                                   for x in (0.0, 0.2, 1.3, -2.0)],
-              rel=1e-9, abs=1e-12, hint="a x - b x^3 with your b"),),
+              rel=1e-9, abs=1e-12,
+              hint="Section 8: the difference as the statement defines it, with your b"),),
     9: (Check("matched", "justified_matched", 1, "the verdict without the actuator",
               hidden=True, expected=_p9_verdict("matched"),
               hint="audit_plant(Configuration(basis=..., ...), 'matched').justified"),

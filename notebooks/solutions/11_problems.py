@@ -440,7 +440,8 @@ with answer("sufficient", "escape_time"):
 
 
 def governor(r, r_dot):
-    """The governed reference and its rate: R tanh(r/R), with a margin below 2."""
+    """The governed reference and its rate, ``(r_g, r_g_dot)``, from ``r`` and ``r_dot``
+    (Problem 6: keep the network's loop inside the set where its error is certified)."""
     ### BEGIN SOLUTION
     radius = 1.8
     return radius * math.tanh(r / radius), r_dot / math.cosh(r / radius) ** 2

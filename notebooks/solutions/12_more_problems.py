@@ -114,7 +114,7 @@ with answer("b_equivalent", "setpoint_distinguishes"):
 
 
 def difference(x):
-    """a x - b x^3 with b = b_equivalent."""
+    """The difference the statement of Problem 8 defines, with your ``b_equivalent``."""
     ### BEGIN SOLUTION
     return p8["a"] * x - b_equivalent * x**3
     ### END SOLUTION
