@@ -298,6 +298,10 @@ def test_natural_python_numpy_and_sympy_forms_are_accepted():
     results = results_of(9, basis)
     assert results["basis"].passed and results["count"].passed and results["k_tau"].passed
     assert results_of(9, {**basis, "basis": frozenset({"np.sin(x)", "x|x|"})})["basis"].passed
+    # an array of one element, as scipy.optimize.fsolve returns, is a number
+    one = results_of(9, {**basis, "k_tau": np.array([0.15]), "unknown_coefficients": [2]})
+    assert one["k_tau"].passed and one["count"].passed
+    assert not results_of(9, {**basis, "k_tau": np.array([0.15, 0.15])})["k_tau"].passed
     a = parameters(7)["amplitude"]
     matrix = sp.Matrix([[a**2 / 2, 3 * a**4 / 8], [3 * a**4 / 8, 5 * a**6 / 16]])
     seven = results_of(7, {"excitation": matrix, "constant_reference_pe": sp.false})
@@ -310,7 +314,9 @@ def test_natural_python_numpy_and_sympy_forms_are_accepted():
 
 def test_choices_list_their_options_and_forgive_spelling():
     for spelling in ("Adaptive backstepping (Chapter 17)", "backstepping.",
-                     "adaptive back-stepping", "  BACKSTEPPING "):
+                     "adaptive back-stepping", "  BACKSTEPPING ", "recursive backstepping",
+                     "backstepping design", "adaptive backstepping control",
+                     "strict-feedback backstepping"):
         assert results_of(3, {"structural_method": spelling})["method"].passed, spelling
     unknown = results_of(3, {"structural_method": "feedback linearization"})["method"]
     assert "is not one of the options: backstepping, certainty-equivalence" in unknown.message

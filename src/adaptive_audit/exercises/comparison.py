@@ -35,7 +35,8 @@ _GIVEN = {"number": "a number", "string": "a string", "boolean": "a boolean",
 
 #: What each kind of answer accepts, in a sentence.
 ACCEPTED = {
-    "number": "a finite number: int, float, a numpy scalar or 0-d array, or a sympy number",
+    "number": "a finite number: int, float, a numpy scalar, an array of one element, or a "
+              "sympy number",
     "boolean": "True or False (also numpy and sympy booleans)",
     "choice": "one of the listed options, as a string",
     "set": "a list, tuple, set or frozenset of strings",
@@ -171,6 +172,8 @@ def compare_answer(check: Check, answer: Answer, data: dict[str, Any], want: Any
     import numpy as np
 
     kind, got = data.get("type"), data.get("value")
+    if answer.kind == "number" and kind == "array" and len(got) == 1:
+        kind, got = "number", got[0]  # an array of one element, as fsolve returns
     if answer.kind == "number":
         if kind != "number" or isinstance(got, str):
             return _wrong_kind(answer, data)
