@@ -499,3 +499,26 @@ def test_a_pair_of_sympy_numbers_is_a_pair_and_inf_means_never():
     # the first hidden (theta, x1_0) never escapes: math.inf is the right answer there
     results = results_of(3, {"naive_escape_time": student_namespace()["naive_escape_time"]})
     assert results["escape_hidden"].passed, results["escape_hidden"]
+
+
+@pytest.mark.parametrize(("number", "name", "params", "want"), [
+    # Section 5: rho = Delta_bar / sqrt(2 eps (k - eps/2)), by hand
+    (2, "rho", {"delta_bar": 0.2, "k": 4.0, "epsilon": 3.0}, 0.2 / math.sqrt(15.0)),
+    # b xbar^3 = a xbar, so b = a / xbar^2
+    (8, "b_equivalent", {"a": 1.3, "xbar": 0.7}, 1.3 / 0.49),
+    (9, "k_tau", {"tau": 0.0713}, 3 * 0.0713),
+])
+def test_a_number_rounded_to_its_stated_precision_passes(number, name, params, want):
+    """The statement says to how many figures a number is judged; the value rounded to
+    them passes, and one three units of the last stated figure off does not."""
+    answer_ = problem(number).answer(name)
+    assert answer_.precision == f"judged to {answer_.significant} significant figures"
+    assert answer_.precision in describe(number)
+    digits = answer_.significant
+    rounded = float(f"{want:.{digits - 1}e}")
+    off = rounded + 3 * 10 ** (math.floor(math.log10(abs(want))) - digits + 1)
+    judged = [c.id for c in problem(number).checks if c.answer == name and not c.hidden]
+    assert judged
+    for value, right in ((rounded, True), (off, False)):
+        results = results_of(number, {name: value}, params)
+        assert all(results[c].passed is right for c in judged), (value, right)

@@ -213,6 +213,8 @@ def describe(number: int, overrides: Mapping[Any, Mapping[str, float]] | None = 
         extra = f" in {', '.join(a.symbols)}" if a.symbols else ""
         if a.options:
             extra = "; one of: " + ", ".join(a.options)
+        if a.precision:
+            extra += f"; {a.precision}"
         lines.append(f"    {a.name} ({a.kind}): {a.description}{extra}; {public:g} pt public"
                      + (f" + {hidden:g} pt hidden" if hidden else ""))
     return "\n".join(lines)
@@ -334,7 +336,7 @@ def manifest(overrides: Mapping[Any, Mapping[str, float]] | None = None, *,
                         "ranges": {k: list(v) for k, v in item.ranges.items()},
                         "points": item.points,
                         "answers": [{"name": a.name, "kind": a.kind,
-                                     "description": a.description,
+                                     "description": a.description, "precision": a.precision,
                                      "symbols": list(a.symbols), "options": list(a.options)}
                                     for a in item.answers],
                         "checks": checks})

@@ -66,7 +66,7 @@ def public_problems() -> tuple[Problem, ...]:
                 {"delta_bar": 0.2, "k": 4.0, "epsilon": 4.0},
                 {"delta_bar": (0.05, 0.5), "k": (2.0, 8.0), "epsilon": (0.5, 3.5)}, (
             Answer("rho", "number", "the radius outside which the bound on V' is negative "
-                   "(units of e)"),
+                   "(units of e)", significant=4),
             Answer("best_epsilon", "function",
                    "best_epsilon(k) -> the epsilon that makes the radius smallest"),
             Answer("radius", "function", "radius(delta_bar, k, epsilon) -> float"),
@@ -149,7 +149,8 @@ def public_problems() -> tuple[Problem, ...]:
             Answer("multiplier", "expression",
                    "d/dtheta exp(theta x) at theta = xi, as a sympy expression",
                    ("x", "xi")),
-            Answer("xi_value", "number", "the mean-value point xi for the problem's values"),
+            Answer("xi_value", "number", "the mean-value point xi for the problem's values",
+                   significant=4),
         ), (
             Check("multiplier", "multiplier", 2, "the mean-value multiplier m(x, xi)",
                   hint="Section 7: differentiate f(x, theta) in theta and evaluate at xi"),
@@ -189,7 +190,8 @@ def public_problems() -> tuple[Problem, ...]:
                 {"reference_amplitude": (2.6, 3.4)}, (
             Answer("sufficient", "boolean",
                    "is a small validation error on |x| <= 2 sufficient for stability?"),
-            Answer("escape_time", "number", "when the RBF loop leaves |x| < 20 [s]"),
+            Answer("escape_time", "number", "when the RBF loop leaves |x| < 20 [s]",
+                   within=0.02),
             Answer("governor", "function",
                    "governor(r, r_dot) -> (r_g, r_g_dot): the governed reference and its "
                    "time derivative, your own code", implement=True),
@@ -225,7 +227,7 @@ def public_problems() -> tuple[Problem, ...]:
                 {"amplitude": (0.3, 1.5)}, (
             Answer("excitation", "array",
                    "mean over one period of phi phi^T, phi = [x, x^3], x = A sin t (2x2)"),
-            Answer("lambda_min", "number", "its smallest eigenvalue"),
+            Answer("lambda_min", "number", "its smallest eigenvalue", significant=4),
             Answer("constant_reference_pe", "boolean",
                    "is phi persistently exciting when r is constant?"),
         ), (
@@ -242,7 +244,8 @@ def public_problems() -> tuple[Problem, ...]:
         Problem(8, "Indistinguishability", "Section 8", {"a": 1.0, "xbar": 0.5},
                 {"a": (0.5, 2.0), "xbar": (0.3, 1.0)}, (
             Answer("b_equivalent", "number",
-                   "b for which x' = b x^3 + u matches x' = a x + u at x = xbar"),
+                   "b for which x' = b x^3 + u matches x' = a x + u at x = xbar",
+                   significant=4),
             Answer("difference", "function", "difference(x) -> a x - b x^3 with that b"),
             Answer("setpoint_distinguishes", "boolean",
                    "does holding x at xbar tell the two plants apart?"),
@@ -262,7 +265,8 @@ def public_problems() -> tuple[Problem, ...]:
                 {"theta1": (0.3, 0.9), "theta2": (-0.5, -0.1), "tau": (0.02, 0.1)}, (
             Answer("basis", "set", "the plant's known functions of x, as strings"),
             Answer("unknown_coefficients", "number", "how many coefficients are unknown"),
-            Answer("k_tau", "number", "k tau for the lesson's k = 3 and the actuator's tau"),
+            Answer("k_tau", "number", "k tau for the lesson's k = 3 and the actuator's tau",
+                   significant=4),
             Answer("justified_matched", "boolean",
                    "the library's verdict for the plant without the actuator"),
             Answer("justified_hidden", "boolean", "the verdict with the actuator"),

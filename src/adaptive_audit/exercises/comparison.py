@@ -23,9 +23,12 @@ if TYPE_CHECKING:
 __all__ = ["ACCEPTED", "compare_answer", "described_kind", "miss_in_words",
            "normalize_choice", "number_close"]
 
-def number_close(got: Any, want: float, check: Check) -> bool:
+def number_close(got: Any, want: float, check: Check, answer: Answer | None = None) -> bool:
+    """Whether ``got`` is ``want`` to the answer's declared precision, else the check's."""
+    rel, tolerance = (answer.tolerance if answer is not None and answer.tolerance
+                      else (check.rel, check.abs))
     return isinstance(got, float) and math.isfinite(got) and \
-        abs(got - want) <= check.abs + check.rel * abs(want)
+        abs(got - want) <= tolerance + rel * abs(want)
 
 
 #: What each extracted type is, in a sentence.
@@ -177,7 +180,7 @@ def compare_answer(check: Check, answer: Answer, data: dict[str, Any], want: Any
     if answer.kind == "number":
         if kind != "number" or isinstance(got, str):
             return _wrong_kind(answer, data)
-        ok = number_close(got, float(want), check)
+        ok = number_close(got, float(want), check, answer)
         return ok, f"`{answer.name}` is right" if ok else \
             f"`{answer.name}` {miss_in_words(got, float(want))}"
     if answer.kind == "boolean":

@@ -61,6 +61,14 @@ class Answer:
         result that calls into ``adaptive_audit`` (beyond the notebook helpers) earns
         nothing, whatever it returns (see
         :func:`~adaptive_audit.exercises.extraction.extract_from_request`).
+    significant : int, optional
+        For a number or a function's numbers: judged to this many significant
+        figures (a value rounded to them passes; relative tolerance
+        ``5 * 10**-significant``), stated to the student with the answer.
+    within : float, optional
+        For a number or a function's numbers: judged to within this absolute
+        tolerance, in the answer's units (stated too).  At most one of the two; with
+        neither, each check's own tolerance applies.
     """
 
     name: str
@@ -70,6 +78,8 @@ class Answer:
     options: tuple[str, ...] = ()
     synonyms: Mapping[str, str] = field(default_factory=dict)
     implement: bool = False
+    significant: int | None = None
+    within: float | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
@@ -83,6 +93,34 @@ class Answer:
             raise ValueError(f"answer `{self.name}`: synonyms of unknown options {unknown}")
         if self.implement and self.kind != "function":
             raise ValueError(f"answer `{self.name}`: only a function is implemented")
+        if (self.significant is not None or self.within is not None) and \
+                self.kind not in ("number", "function"):
+            raise ValueError(f"answer `{self.name}`: only numbers have a precision")
+        if self.significant is not None and self.within is not None:
+            raise ValueError(f"answer `{self.name}`: give significant or within, not both")
+        if self.significant is not None and not 1 <= self.significant <= 12:
+            raise ValueError(f"answer `{self.name}`: significant = {self.significant}; "
+                             "allowed: 1 to 12")
+        if self.within is not None and not self.within > 0:
+            raise ValueError(f"answer `{self.name}`: within = {self.within}; allowed: > 0")
+
+    @property
+    def tolerance(self) -> tuple[float, float] | None:
+        """``(rel, abs)`` of the declared precision, or None when none is declared."""
+        if self.significant is not None:
+            return 5.0 * 10.0 ** -self.significant, 1e-12
+        if self.within is not None:
+            return 0.0, self.within
+        return None
+
+    @property
+    def precision(self) -> str:
+        """The declared precision in words ("" when none is declared)."""
+        if self.significant is not None:
+            return f"judged to {self.significant} significant figures"
+        if self.within is not None:
+            return f"judged to within {self.within:g}"
+        return ""
 
 
 @dataclass(frozen=True)

@@ -167,7 +167,7 @@ def _compare_function(check: Check, answer: Answer, data: dict[str, Any], values
             continue  # math.inf where the answer is "never"
         elif out.get("type") != "number" or isinstance(got, str):
             failures.append(f"{call} returned {described_kind(out)}, not a finite number")
-        elif not number_close(got, float(want), check):
+        elif not number_close(got, float(want), check, answer):
             # an implemented answer gets no direction: a student could bisect on it
             failures.append(f"{call} is not within the tolerance" if answer.implement
                             else f"{call} {miss_in_words(got, float(want))}")
