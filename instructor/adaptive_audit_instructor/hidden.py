@@ -118,7 +118,7 @@ HIDDEN_CHECKS: dict[int, tuple[Check, ...]] = {
                                   for t, x in P3_HIDDEN_ESCAPES], rel=0.0, abs=0.02,
               hint="use the arguments theta and x1_0, and stop at |x1| = 50")),
     4: (Check("xi", "xi_value", 2, "the mean-value point", hidden=True,
-              expected=key.p4_xi, rel=1e-8, abs=1e-10,
+              expected=key.p4_xi,
               hint="Section 7: with your multiplier m, solve f(x, theta) - f(x, theta_hat) "
                    "= m(x, xi) (theta - theta_hat) for xi at other numbers"),),
     5: (Check("sup_hidden", "mismatch_sup", 2, "mismatch_sup at other tau", hidden=True,
@@ -132,7 +132,7 @@ HIDDEN_CHECKS: dict[int, tuple[Check, ...]] = {
                    "the governed reference; leave a margin for the tracking error"),),
     7: (Check("lambda_min", "lambda_min", 1, "the smallest eigenvalue", hidden=True,
               expected=lambda v: float(np.linalg.eigvalsh(
-                  key.excitation_matrix(v["amplitude"]))[0]), rel=1e-6, abs=1e-12,
+                  key.excitation_matrix(v["amplitude"]))[0]),
               hint="numpy.linalg.eigvalsh of your matrix"),),
     8: (Check("difference", "difference", 1, "difference() at other x", hidden=True,
               inputs=lambda v: [(0.0,), (0.2,), (1.3,), (-2.0,)],

@@ -199,7 +199,7 @@ def public_problems() -> tuple[Problem, ...]:
             Check("sufficient", "sufficient", 1, "universal approximation alone",
                   hint="Section 9: on which set is the approximation error certified?"),
             Check("escape", "escape_time", 1, "the escape time of the ungoverned loop",
-                  rel=0.0, abs=0.02, hint="Section 9: the first time |x| reaches 20"),
+                  hint="Section 9: the first time |x| reaches 20"),
             Check("governor_public", "governor", 1,
                   "your governor on the problem's reference: |x| <= 2, small references "
                   "pass, r_g_dot is the derivative of r_g",
