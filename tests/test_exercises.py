@@ -60,12 +60,13 @@ def test_problem_2_is_the_lessons_number():
     good = {"rho": 0.05, "best_epsilon": lambda k: k,
             "radius": lambda d, k, e: d / math.sqrt(2 * e * (k - e / 2))}
     assert all(r.passed for r in results_of(2, good).values())
-    off = results_of(2, {**good, "rho": 0.051})["rho"]
-    # what is wrong and where to look; never the 0.05
-    assert off.status == "failed" and "`rho` is too large slightly" in off.message
-    assert "0.05" not in off.message.replace("0.051", "") and "Section 5" in off.message
+    off = results_of(2, {**good, "rho": 0.051})
+    # the public check sees only the form; the hidden one the value, with a hint
+    assert off["rho"].passed and off["rho"].points == 0
+    assert off["rho_value"].status == "failed" and "Section 5" in off["rho_value"].message
+    assert "0.05" not in off["rho_value"].message and "too large" not in off["rho"].message
     far = results_of(2, {**good, "rho": -0.2})["rho"]
-    assert "wrong sign" in far.message
+    assert far.status == "failed" and "positive" in far.message
 
 
 def test_expected_values_follow_the_parameters():
@@ -74,7 +75,7 @@ def test_expected_values_follow_the_parameters():
     answers = {"rho": 0.075, "best_epsilon": lambda k: k,
                "radius": lambda d, k, e: d / math.sqrt(2 * e * (k - e / 2))}
     assert all(r.passed for r in results_of(2, answers, variant).values())
-    assert not results_of(2, answers)["rho"].passed  # the default expects 0.05
+    assert not results_of(2, answers)["rho_value"].passed  # the default expects 0.05
 
 
 def test_problem_1_accepts_equivalent_forms_and_rejects_a_wrong_law():
@@ -85,10 +86,15 @@ def test_problem_1_accepts_equivalent_forms_and_rejects_a_wrong_law():
     assert all(r_.passed for r_ in results_of(1, good).values())
     wrong = dict(good, theta2_hat_dot=-g2 * x**3 * (x - r))
     results = results_of(1, wrong)
-    assert results["law2"].status == "failed" and results["closed_loop"].status == "failed"
-    assert results["closed_loop"].message.startswith("hidden check failed")
+    # a wrong law costs its own points, never the right u's
+    assert results["law2"].status == "failed" and results["rate"].passed
+    assert "theta2_tilde" in results["law2"].message
+    for label, u in (("2 k e", good["u"] - k * (x - r)), ("-e^3", good["u"] - (x - r) ** 3)):
+        judged = results_of(1, dict(good, u=u))
+        assert not judged["control"].passed and not judged["rate"].passed, label
+        assert judged["rate"].message.startswith("hidden check failed"), label
     foreign = dict(good, u=good["u"] + sp.Symbol("theta1"))
-    assert "uses symbols theta1" in results_of(1, foreign)["control"].message
+    assert "theta1" in results_of(1, foreign)["control"].message
 
 
 def test_problem_4_xi_by_root_finding():
@@ -103,7 +109,11 @@ def test_problem_4_xi_by_root_finding():
     near = results_of(4, {**answers, "xi_value": xi + 1e-3})
     # the public check holds xi to the mean-value identity itself, without storing it
     assert not near["xi_between"].passed and not near["xi"].passed
-    assert "m(x, xi) (theta - theta_hat) is too large" in near["xi_between"].message
+    # a pass or a fail, no direction to follow
+    assert "too" not in near["xi_between"].message and "identity does not hold" in \
+        near["xi_between"].message
+    rounded = results_of(4, {**answers, "xi_value": float(f"{xi:.4g}")})
+    assert rounded["xi_between"].passed and rounded["xi"].passed
 
 
 def test_problem_7_matrix_by_quadrature():
@@ -153,7 +163,8 @@ def test_not_attempted_missing_wrong_type_and_raising_functions():
 def test_check_in_a_notebook_namespace(capsys):
     report = check(2, {"rho": 0.05, "best_epsilon": lambda k: k})
     text = repr(report)
-    assert "Problem 2 (Ultimate bound), public checks: 3 / 4 points" in text
+    assert "Problem 2 (Ultimate bound), public checks of form and properties, for no " \
+        "points" in text
     assert "[MISSING] radius_public" in text and "hidden checks, graded after" in text
     assert all(not r.hidden for r in report.results)
 
@@ -263,7 +274,7 @@ def test_solutions_pass_for_a_variant():
         r for r in results if r["status"] != "passed"]
     # and the default answers would not pass this variant's Problem 2
     assert not results_of(2, {"rho": 0.05, "best_epsilon": lambda k: k},
-                          variant[2])["rho"].passed
+                          variant[2])["rho_value"].passed
 
 
 def test_grade_runs_every_problem():
@@ -279,17 +290,20 @@ def test_functions_earn_partial_credit():
 
     results = results_of(2, {"rho": 0.05, "best_epsilon": lambda k: k, "radius": radius})
     hidden = results["radius_hidden"]
-    # 1 of 3 inputs agrees: 2 points * 1/3
-    assert hidden.status == "partial" and hidden.awarded == pytest.approx(2 / 3, abs=1e-6)
+    # right where epsilon = k: the problem's own (eps = k = 4) and (1, 10, 10), 2 of 6
+    # inputs: 3 points * 2/6
+    assert hidden.status == "partial" and hidden.awarded == pytest.approx(1.0, abs=1e-6)
     assert hidden.message.startswith("hidden check partly passed")
     assert "(0.3" not in hidden.message
-    # the public inputs: the problem's own (eps = k = 4: right) and two with eps != k
-    public = results["radius_public"]
-    assert public.status == "partial" and public.awarded == pytest.approx(1 / 3, abs=1e-6)
-    assert "1 of 3 input(s) right" in public.message and "radius(0.1, 3.0, 1.0)" in public.message
-    # a partly right check prints in the notebook (the "partial" mark)
-    report = check(2, {"rho": 0.05, "best_epsilon": lambda k: k, "radius": radius})
-    assert "[PART] radius_public" in repr(report)
+    # Delta_bar / k has the units of a radius: the public dimension check cannot tell
+    assert results["radius_public"].passed and results["radius_public"].points == 0
+
+
+def test_a_trivial_answer_earns_no_share_of_partial_credit():
+    never = results_of(3, {"naive_escape_time": lambda theta, x1_0: math.inf})
+    assert never["escape_hidden"].awarded == 0  # right only where the loop never escapes
+    zero = results_of(8, {"b_equivalent": 4.0, "difference": lambda x: 0.0 * x})
+    assert zero["difference"].awarded == 0
 
 
 def test_natural_python_numpy_and_sympy_forms_are_accepted():
@@ -320,9 +334,12 @@ def test_choices_list_their_options_and_forgive_spelling():
         assert results_of(3, {"structural_method": spelling})["method"].passed, spelling
     unknown = results_of(3, {"structural_method": "feedback linearization"})["method"]
     assert "is not one of the options: backstepping, certainty-equivalence" in unknown.message
-    wrong = results_of(3, {"structural_method": "high gain"})["method"]
-    assert wrong.message.startswith("'high-gain feedback' is not the right option")
-    assert "backstepping" not in wrong.message.split(";")[0]
+    wrong = results_of(3, {"structural_method": "high gain"})
+    # an option is confirmed by no public message: only the hidden check judges it
+    assert wrong["method"].passed and wrong["method"].message == \
+        results_of(3, {"structural_method": "backstepping"})["method"].message
+    assert not wrong["method_value"].passed
+    assert "backstepping" not in wrong["method_value"].message.split(";")[0]
 
 
 def test_basis_terms_are_parsed_safely():
@@ -364,8 +381,9 @@ def test_reveal_is_the_only_way_an_expected_value_appears():
     item = problem(2)
     values = parameters(2)
     data = extract_answers(item, {"rho": 0.07}, values)
-    plain = next(r for r in grade_answers(item, data, values) if r.check == "rho")
-    shown = next(r for r in grade_answers(item, data, values, reveal=True) if r.check == "rho")
+    plain = next(r for r in grade_answers(item, data, values) if r.check == "rho_value")
+    shown = next(r for r in grade_answers(item, data, values, reveal=True)
+                 if r.check == "rho_value")
     assert "0.05" not in plain.message and shown.message.endswith("expected 0.05")
 
 
@@ -494,7 +512,9 @@ def test_a_pair_of_sympy_numbers_is_a_pair_and_inf_means_never():
     def sympy_law(*arguments):
         return tuple(sp.Float(v) for v in law(*arguments))
 
-    results = results_of(3, {"backstepping_law": sympy_law})
+    x1, r, r_dot, theta_hat, c1 = sp.symbols("x1 r r_dot theta_hat c1")
+    alpha = r_dot - c1 * (x1 - r) - theta_hat * x1**2
+    results = results_of(3, {"backstepping_law": sympy_law, "virtual_control": alpha})
     assert results["law"].passed and results["law_hidden"].passed
     # the first hidden (theta, x1_0) never escapes: math.inf is the right answer there
     results = results_of(3, {"naive_escape_time": student_namespace()["naive_escape_time"]})
@@ -517,7 +537,7 @@ def test_a_number_rounded_to_its_stated_precision_passes(number, name, params, w
     digits = answer_.significant
     rounded = float(f"{want:.{digits - 1}e}")
     off = rounded + 3 * 10 ** (math.floor(math.log10(abs(want))) - digits + 1)
-    judged = [c.id for c in problem(number).checks if c.answer == name and not c.hidden]
+    judged = [c.id for c in problem(number).checks if c.answer == name and c.hidden]
     assert judged
     for value, right in ((rounded, True), (off, False)):
         results = results_of(number, {name: value}, params)

@@ -1,29 +1,31 @@
 """What every check must tell apart: the correct answers and the plausible wrong ones.
 
-For every public check (and, in :mod:`.hidden`, every hidden one): wrong answers a
-student might give (``mutants``) that it must reject, and correct answers written
-another way (``alternatives``) that it must accept.  ``REFERENCE`` gives each
+For every check, public and hidden: wrong answers a student might give (``mutants``)
+that it must reject, and correct answers written another way (``alternatives``) that
+it must accept.  A public form check's mutants are answers of the wrong form (its
+right-form wrong answers are the hidden value check's mutants).  ``REFERENCE`` gives each
 problem's correct answers.  tests/test_discrimination.py runs them all.  Instructor
 material: not part of the package students install.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
-from adaptive_audit.exercises.public import (
-    _p6_escape,
+from adaptive_audit.exercises.spec import Params
+from adaptive_audit_instructor.references import (
     excitation_matrix,
     p2_radius,
     p3_escape,
     p4_xi,
+    p6_escape,
     p9_audit,
 )
-from adaptive_audit.exercises.spec import Params
 
 __all__ = ["REFERENCE", "DISCRIMINATION"]
 
@@ -92,22 +94,37 @@ def _p2_reference(values: Params) -> dict[str, Any]:
 
 def _p2_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
     d, k, e = values["delta_bar"], values["k"], values["epsilon"]
+    right = p2_radius(values)
     return {
-        "rho": {"mutants": _wrong_only({"Delta_bar / k (eps* instead of eps)": d / k,
+        "rho": {"mutants": {"a string": "0.05", "negative": -right, "not a number": math.nan},
+                "alternatives": {"numpy float": np.float64(right), "a list of one": [right]}},
+        "rho_value": {"mutants": _wrong_only({"Delta_bar / k (eps* instead of eps)": d / k,
                                         "missing factor 2": d / math.sqrt(e * (k - e / 2)),
                                         "squared": d**2 / (2 * e * (k - e / 2)),
                                         "the lesson's 0.05": 0.05}, p2_radius(values)),
-                "alternatives": {"numpy float": float(np.float64(p2_radius(values))),
-                                 "0-d array": np.array(p2_radius(values))}},
-        "best_epsilon": {"mutants": {"the problem's epsilon": lambda k_: e,
-                                     "k / 2": lambda k_: k_ / 2, "2 k": lambda k_: 2 * k_},
+                "alternatives": {"numpy float": float(np.float64(right)),
+                                 "0-d array": np.array(right),
+                                 "rounded to 4 significant figures": float(f"{right:.4g}")}},
+        "best_epsilon": {"mutants": {"2 k": lambda k_: 2 * k_, "zero": lambda k_: 0.0,
+                                     "a string": lambda k_: "k"},
+                         "alternatives": {"float(k)": lambda k_: float(k_)}},
+        "best_epsilon_hidden": {"mutants": {"the problem's epsilon": lambda k_: e,
+                                            "k / 2": lambda k_: k_ / 2,
+                                            "3 k / 2": lambda k_: 1.5 * k_},
                          "alternatives": {"float(k)": lambda k_: float(k_),
                                           "argmax of eps (k - eps/2)":
                                               lambda k_: max(np.linspace(0, 2 * k_, 2001),
                                                              key=lambda s: s * (k_ - s / 2))}},
         "radius_public": {
+            "mutants": {"problem's numbers": lambda d_, k_, e_: right,
+                        "squared": lambda d_, k_, e_: d_**2 / (2 * e_ * (k_ - e_ / 2)),
+                        "sqrt of Delta_bar": lambda d_, k_, e_: math.sqrt(d_) / k_,
+                        "negative": lambda d_, k_, e_: -d_ / k_},
+            "alternatives": {"numpy": lambda d_, k_, e_: np.float64(d_) / np.sqrt(
+                2 * e_ * (k_ - e_ / 2))}},
+        "radius_hidden": {
             "mutants": {"Delta_bar / k": lambda d_, k_, e_: d_ / k_,
-                        "problem's numbers": lambda d_, k_, e_: p2_radius(values),
+                        "problem's numbers": lambda d_, k_, e_: right,
                         "missing factor 2": lambda d_, k_, e_: d_ / math.sqrt(e_ * (k_ - e_ / 2))},
             "alternatives": {"numpy": lambda d_, k_, e_: np.float64(d_) / np.sqrt(
                 2 * e_ * (k_ - e_ / 2)), "power": lambda d_, k_, e_: d_ * (2 * e_ * k_ - e_**2)
@@ -135,13 +152,24 @@ def _p3_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
     own = p3_escape(values)
     lesson = p3_escape({"theta": 1.0, "x1_0": 1.5})
     return {
-        "method": {"mutants": {"certainty equivalence": "certainty equivalence",
+        "method": {"mutants": {"not an option": "feedback linearization", "a number": 1.0,
+                               "empty": ""},
+                   "alternatives": {"plain": "backstepping",
+                                    "with the chapter": "Adaptive backstepping (Chapter 17)",
+                                    "recursive backstepping": "recursive backstepping"}},
+        "method_value": {"mutants": {"certainty equivalence": "certainty equivalence",
                                "high gain": "high-gain feedback", "Nussbaum": "Nussbaum gain",
                                "not an option": "feedback linearization"},
                    "alternatives": {"plain": "backstepping", "with a period": "backstepping.",
                                     "with the chapter": "Adaptive backstepping (Chapter 17)",
                                     "hyphenated": "adaptive back-stepping",
-                                    "upper case": "BACKSTEPPING"}},
+                                    "upper case": "BACKSTEPPING",
+                                    "recursive backstepping": "recursive backstepping",
+                                    "backstepping design": "backstepping design",
+                                    "adaptive backstepping control":
+                                        "adaptive backstepping control",
+                                    "strict-feedback backstepping":
+                                        "strict-feedback backstepping"}},
         "alpha": {"mutants": {"+theta_hat x1^2": r_dot - c1 * (x1 - r) + theta_hat * x1**2,
                               "no r_dot": -c1 * (x1 - r) - theta_hat * x1**2,
                               "c1 x1": r_dot - c1 * x1 - theta_hat * x1**2},
@@ -158,10 +186,19 @@ def _p3_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
                              "as a list": _student("backstepping_law_as_list")}},
         "escape": {"mutants": {
             "a library call": _student("escape_from_library"),
+            "negative": _student("returns")(-own),
+            "a string": _student("returns")("never"),
+            "not a number": _student("returns")(math.nan)},
+            "alternatives": {"fixed-step RK4": _student("naive_escape_time_rk4")}},
+        "escape_hidden": {"mutants": {
+            "a library call": _student("escape_from_library"),
             "off by 0.1 s": _student("escape_late"),
             "the lesson's numbers": _student("escape_at_the_lesson_numbers")
             if abs(lesson - own) > 0.05 else _student("escape_late"),
-            "x2(0) = x1_0": _student("escape_x2_started_at_x1")},
+            "x2(0) = x1_0": _student("escape_x2_started_at_x1"),
+            "the solver's blow-up time (no |x1| = 50 stop)": _student("escape_at_blow_up"),
+            "never (math.inf)": _student("returns")(math.inf),
+            "the problem's own escape, hard-coded": _student("returns")(own)},
             "alternatives": {"fixed-step RK4": _student("naive_escape_time_rk4")}},
     }
 
@@ -186,7 +223,8 @@ def _p4_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
                                             sympy.Symbol("theta") * x), sympy.Symbol(
                                             "theta")).subs(sympy.Symbol("theta"), xi)}},
         "xi_between": {"mutants": {"midpoint": (th + thh) / 2, "theta": th,
-                                   "theta_hat": thh, "outside": thh - 0.1},
+                                   "theta_hat": thh, "outside": thh - 0.1,
+                                   "off in the third figure": p4_xi(values) * 1.004},
                        "alternatives": {"brentq": float(__import__("scipy.optimize").optimize
                                                         .brentq(lambda s: values["x"]
                                                                 * math.exp(s * values["x"])
@@ -194,7 +232,10 @@ def _p4_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
                                                                     th * values["x"]) - math.exp(
                                                                     thh * values["x"])),
                                                                 min(th, thh), max(th, thh),
-                                                                xtol=1e-14))}},
+                                                                xtol=1e-14)),
+                                        "rounded to 4 significant figures":
+                                            float(f"{p4_xi(values):.4g}"),
+                                        "fsolve's array of one": np.array([p4_xi(values)])}},
     }
 
 
@@ -209,6 +250,10 @@ def _p5_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
         "mismatch": {"mutants": {"u_c - z": u_c - z, "z": z, "z + u_c": z + u_c},
                      "alternatives": {"-(u_c - z)": -(u_c - z)}},
         "sup_public": {"mutants": {"a library call": _student("mismatch_sup_from_library"),
+                                   "zero": _student("returns")(0.0),
+                                   "a string": _student("returns")("small")},
+                       "alternatives": {"fixed-step RK4": _student("mismatch_sup_rk4")}},
+        "sup_hidden": {"mutants": {"a library call": _student("mismatch_sup_from_library"),
                                    "whole run": _student("mismatch_sup_whole_run"),
                                    "the lesson's tau": _student("mismatch_sup_lesson_tau"),
                                    "with the disturbance":
@@ -218,18 +263,24 @@ def _p5_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
 
 
 def _p6_reference(values: Params) -> dict[str, Any]:
-    return {"sufficient": False, "escape_time": _p6_escape(values),
+    return {"sufficient": False, "escape_time": p6_escape(values),
             "governor": _student("governor")}
 
 
 def _p6_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
     return {
-        "sufficient": {"mutants": {"True": True}, "alternatives": {"numpy False": np.False_}},
-        "escape": {"mutants": {"the lesson's amplitude": _p6_escape({"reference_amplitude":
-                                                                     3.0}) + 0.0
-                               if abs(values["reference_amplitude"] - 3.0) > 0.05 else 99.0,
-                               "never": math.inf, "off by 0.1 s": _p6_escape(values) + 0.1},
-                   "alternatives": {"rounded": round(_p6_escape(values), 2)}},
+        "sufficient": {"mutants": {"a string": "False", "a number": 0},
+                       "alternatives": {"numpy False": np.False_}},
+        "sufficient_value": {"mutants": {"True": True},
+                             "alternatives": {"numpy False": np.False_}},
+        "escape": {"mutants": {"never": math.inf, "negative": -p6_escape(values),
+                               "a string": "12.5 s"},
+                   "alternatives": {"rounded": round(p6_escape(values), 2)}},
+        "escape_value": {"mutants": {"the lesson's amplitude": p6_escape(
+                             {"reference_amplitude": 3.0}) + 0.0
+                             if abs(values["reference_amplitude"] - 3.0) > 0.05 else 99.0,
+                             "off by 0.1 s": p6_escape(values) + 0.1},
+                         "alternatives": {"rounded": round(p6_escape(values), 2)}},
         "governor_public": {
             "mutants": {"no governor": _student("governor_none"),
                         "a clip at the set's edge": _student("governor_clip_at_edge"),
@@ -255,14 +306,27 @@ def _p7_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
 
     a = values["amplitude"]
     matrix = excitation_matrix(a)
+    smallest = float(np.linalg.eigvalsh(matrix)[0])
     return {
-        "matrix": {"mutants": {"sin^4 mean 1/2": np.array([[a**2 / 2, a**4 / 2],
-                                                           [a**4 / 2, 5 * a**6 / 16]]),
-                               "not averaged": np.array([[a**2, a**4], [a**4, a**6]]),
-                               "transposed shape": matrix[:1]},
+        "matrix": {"mutants": {"one row": matrix[:1],
+                               "not symmetric": matrix + np.array([[0.0, 0.01], [0.0, 0.0]]),
+                               "a negative eigenvalue": np.array([[a**2 / 2, a**4],
+                                                                  [a**4, 5 * a**6 / 16]]),
+                               "a string": "[[0.18, 0.05], [0.05, 0.01]]"},
                    "alternatives": {"nested list": matrix.tolist(),
                                     "sympy Matrix": sympy.Matrix(matrix.tolist())}},
-        "constant": {"mutants": {"True": True}, "alternatives": {"sympy false": sympy.false}},
+        "matrix_value": {"mutants": {"sin^4 mean 1/2": np.array([[a**2 / 2, a**4 / 2],
+                                                                 [a**4 / 2, 5 * a**6 / 16]]),
+                                     "not averaged": np.array([[a**2, a**4], [a**4, a**6]]),
+                                     "transposed shape": matrix[:1]},
+                         "alternatives": {"nested list": matrix.tolist(),
+                                          "sympy Matrix": sympy.Matrix(matrix.tolist())}},
+        "lambda_min_form": {"mutants": {"a string": "small", "both eigenvalues":
+                                        np.linalg.eigvalsh(matrix)},
+                            "alternatives": {"sympy": sympy.Float(smallest)}},
+        "constant": {"mutants": {"a string": "no"}, "alternatives": {"sympy false": sympy.false}},
+        "constant_value": {"mutants": {"True": True},
+                           "alternatives": {"sympy false": sympy.false}},
     }
 
 
@@ -274,11 +338,20 @@ def _p8_reference(values: Params) -> dict[str, Any]:
 
 def _p8_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
     a, xbar = values["a"], values["xbar"]
+    b = a / xbar**2
     return {
-        "b": {"mutants": {"a / xbar": a / xbar, "a xbar^2": a * xbar**2,
-                          "the lesson's values": 4.0 if abs(a / xbar**2 - 4.0) > 1e-3 else 3.0},
+        "b": {"mutants": {"a string": "a / xbar^2", "infinite": math.inf},
               "alternatives": {"a * xbar**-2": a * xbar**-2}},
-        "setpoint": {"mutants": {"True": True}, "alternatives": {"not True": not True}},
+        "b_value": {"mutants": {"a / xbar": a / xbar, "a xbar^2": a * xbar**2,
+                                "the lesson's values": 4.0 if abs(b - 4.0) > 1e-3 else 3.0},
+                    "alternatives": {"a * xbar**-2": a * xbar**-2,
+                                     "rounded to 4 significant figures": float(f"{b:.4g}")}},
+        "difference_matches": {"mutants": {"another b": lambda x: a * x - 2 * b * x**3,
+                                           "sign": lambda x: b * x**3 - a * x},
+                               "alternatives": {"numpy": lambda x: np.polyval([-b, 0, a, 0],
+                                                                              x)}},
+        "setpoint": {"mutants": {"a string": "no"}, "alternatives": {"not True": not True}},
+        "setpoint_value": {"mutants": {"True": True}, "alternatives": {"not True": not True}},
     }
 
 
@@ -287,24 +360,58 @@ def _p9_reference(values: Params) -> dict[str, Any]:
             "justified_matched": p9_audit(values["theta1"], values["theta2"], values["tau"],
                                           "matched").justified,
             "justified_hidden": p9_audit(values["theta1"], values["theta2"], values["tau"],
-                                         "hidden").justified}
+                                         "hidden").justified,
+            "identified_lag": float(p9_audit(values["theta1"], values["theta2"],
+                                             values["tau"], "hidden").identification.lag)}
+
+
+@functools.cache
+def _default_plant_lag() -> float:
+    """What a student who audits the lesson's default plant reads as the lag."""
+    from adaptive_audit import Configuration, audit_plant
+
+    return float(audit_plant(Configuration(), "hidden").identification.lag)
 
 
 def _p9_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
+    lag = float(p9_audit(values["theta1"], values["theta2"], values["tau"],
+                         "hidden").identification.lag)
     return {
-        "basis": {"mutants": {"the lesson's basis": ["x", "x^3"], "one term": ["sin(x)"],
-                              "x^2 for x|x|": ["sin(x)", "x**2"], "cos": ["cos(x)", "x|x|"]},
+        "basis": {"mutants": {"unreadable": ["sin(x", "x|x|"], "empty": [],
+                              "x|x| twice in two spellings": ["sin(x)", "x|x|", "x*abs(x)"],
+                              "a number": 2.0},
+                  "alternatives": {"python": ["sin(x)", "x*abs(x)"],
+                                   "sympy, reversed": ["Abs(x)*x", "sin(x)"]}},
+        "verdict_matched": {"mutants": {"a string": "True"},
+                            "alternatives": {"numpy": np.bool_(True)}},
+        "verdict_hidden": {"mutants": {"a number": 1},
+                           "alternatives": {"numpy": np.bool_(False)}},
+        "identified": {"mutants": {"negative": -lag, "a string": "0.05 s"},
+                       "alternatives": {"numpy": np.float64(lag)}},
+        "identified_value": {"mutants": {"the true tau": values["tau"],
+                                         "the lesson's default plant's":
+                                             _default_plant_lag()},
+                             "alternatives": {"rounded to 4 significant figures":
+                                                  float(f"{lag:.4g}")}},
+        "basis_value": {"mutants": {"the lesson's basis": ["x", "x^3"], "one term": ["sin(x)"],
+                              "x^2 for x|x|": ["sin(x)", "x**2"], "cos": ["cos(x)", "x|x|"],
+                              "x|x| twice in two spellings": ["sin(x)", "x|x|", "x*abs(x)"]},
                   "alternatives": {"python": ["sin(x)", "x*abs(x)"],
                                    "numpy": ["np.sin(x)", "x * np.abs(x)"],
                                    "sympy, reversed": ["Abs(x)*x", "sin(x)"],
                                    "spaces": ["sin x", "x |x|"],
                                    "a set": {"sin(x)", "x*abs(x)"},
                                    "a frozenset": frozenset({"sin(x)", "x|x|"})}},
-        "count": {"mutants": {"three": 3, "one": 1}, "alternatives": {"float": 2.0}},
-        "k_tau": {"mutants": {"tau / k": values["tau"] / 3, "the lesson's tau": 0.15
-                              if abs(values["tau"] - 0.05) > 1e-6 else 0.3,
-                              "k / tau": 3 / values["tau"]},
+        "count": {"mutants": {"zero": 0, "a string": "two"}, "alternatives": {"float": 2.0}},
+        "count_value": {"mutants": {"three": 3, "one": 1}, "alternatives": {"float": 2.0}},
+        "k_tau": {"mutants": {"negative": -3 * values["tau"], "a string": "3 tau"},
                   "alternatives": {"numpy": np.float64(3) * values["tau"]}},
+        "k_tau_value": {"mutants": {"tau / k": values["tau"] / 3, "the lesson's tau": 0.15
+                                    if abs(values["tau"] - 0.05) > 1e-6 else 0.3,
+                                    "k / tau": 3 / values["tau"]},
+                        "alternatives": {"numpy": np.float64(3) * values["tau"],
+                                         "rounded to 4 significant figures":
+                                             float(f"{3 * values['tau']:.4g}")}},
     }
 
 
@@ -315,7 +422,8 @@ REFERENCE: dict[int, Callable[[Params], dict[str, Any]]] = {
     9: _p9_reference}
 
 #: Problem number to ``variants(params) -> {check id: {"mutants": {label: value},
-#: "alternatives": {label: value}}}`` for its public checks.
+#: "alternatives": {label: value}}}`` for its checks (the hidden ones that need
+#: hidden inputs are added by :mod:`.hidden`).
 DISCRIMINATION: dict[int, Callable[[Params], dict[str, dict[str, dict[str, Any]]]]] = {
     1: lambda v: _p1_variants(), 2: _p2_variants, 3: _p3_variants, 4: _p4_variants,
     5: _p5_variants, 6: _p6_variants, 7: _p7_variants, 8: _p8_variants, 9: _p9_variants}

@@ -14,53 +14,35 @@ import numpy as np
 from adaptive_audit.exercises import public as key
 from adaptive_audit.exercises.spec import Check, Params
 from adaptive_audit_instructor import discrimination
+from adaptive_audit_instructor import references as ref
 
-__all__ = ["HIDDEN_CHECKS"]
-
-
-#: Problem 1's hidden closed loop: a plant, gains, a reference and a start the
-#: problem never names.
-P1_LOOP = {"theta": (-0.6, 1.5), "k": 2.0, "gammas": (3.0, 2.0), "x0": 0.9,
-           "amplitude": 1.2, "frequency": 0.8, "final_time": 15.0}
+__all__ = ["HIDDEN_CHECKS", "HIDDEN_DISCRIMINATION"]
 
 
-def _p1_closed_loop(datas: dict[str, Any], values: Params) -> tuple[bool, str]:
-    """Integrate the student's laws on a plant they have not seen: V never grows.
-
-    With ``V' = -k e^2`` (Section 4), ``V(t)`` is non-increasing along every solution;
-    the check integrates ``x' = theta1 x + theta2 x^3 + u`` and the two estimates with
-    the student's ``u`` and laws (``solve_ivp``, rtol 1e-10) and asks that ``V`` never
-    rise by more than 1e-7 and that it fall overall.
-    """
+def _p1_rate(datas: dict[str, Any], values: Params) -> tuple[bool, str]:
+    """``V' = -k e^2`` exactly, for every theta, with the student's ``u`` and the
+    gradient laws of Section 4 (so a wrong law never costs a right ``u`` its points)."""
     import sympy
-    from scipy.integrate import solve_ivp
 
-    names = ("x", "r", "r_dot", "k", "gamma1", "gamma2", "theta1_hat", "theta2_hat")
-    symbols = sympy.symbols(names)
-    laws = [sympy.lambdify(symbols, key.parse_expression(datas[name]), "math")
-            for name in ("u", "theta1_hat_dot", "theta2_hat_dot")]
-    (t1, t2), k, (g1, g2) = P1_LOOP["theta"], P1_LOOP["k"], P1_LOOP["gammas"]
-    a, w = P1_LOOP["amplitude"], P1_LOOP["frequency"]
+    u = key.parse_expression(datas["u"])
+    rate = key.lyapunov_rate(u, ref.p1_law(1)(values), ref.p1_law(2)(values))
+    x, r, k = sympy.symbols("x r k")
+    ok = sympy.simplify(sympy.expand(rate + k * (x - r) ** 2)) == 0
+    return ok, "V' = -k e^2 with your u"
 
-    def rate(t: float, s: np.ndarray) -> list[float]:
-        x, h1, h2 = s
-        point = (x, a * np.sin(w * t), a * w * np.cos(w * t), k, g1, g2, h1, h2)
-        u, d1, d2 = (float(law(*point)) for law in laws)
-        return [t1 * x + t2 * x**3 + u, d1, d2]
 
-    def escape(t: float, s: np.ndarray) -> float:
-        return abs(s[0]) - 50.0
-    escape.terminal = True  # type: ignore[attr-defined]
-    grid = np.linspace(0.0, P1_LOOP["final_time"], 1501)
-    run = solve_ivp(rate, (0.0, grid[-1]), [P1_LOOP["x0"], 0.0, 0.0], method="DOP853",
-                    rtol=1e-10, atol=1e-12, t_eval=grid, events=escape)
-    if run.status != 0:
-        return False, "the closed loop did not reach the end of the run"
-    x, h1, h2 = run.y
-    e = x - a * np.sin(w * run.t)
-    lyapunov = e**2 / 2 + (t1 - h1) ** 2 / (2 * g1) + (t2 - h2) ** 2 / (2 * g2)
-    ok = bool(np.max(np.diff(lyapunov)) <= 1e-7 and lyapunov[-1] < lyapunov[0])
-    return ok, "V never grows along the closed loop"
+#: Problem 2's hidden inputs (delta_bar, k, epsilon) and gains.
+P2_HIDDEN_RADII = ((0.3, 5.0, 2.0), (0.1, 2.0, 3.9), (1.0, 10.0, 10.0), (0.1, 3.0, 1.0),
+                   (0.4, 6.0, 9.0))
+P2_HIDDEN_GAINS = (2.5, 7.0, 11.0)
+
+
+def _p2_radius_inputs(values: Params) -> list[tuple[float, float, float]]:
+    return [(values["delta_bar"], values["k"], values["epsilon"]), *P2_HIDDEN_RADII]
+
+
+def _p2_gain_inputs(values: Params) -> list[tuple[float]]:
+    return [(values["k"],), (1.5 * values["k"],), *((g,) for g in P2_HIDDEN_GAINS)]
 
 
 #: Problem 3's hidden states (other gains), true thetas, and escapes to time.
@@ -72,8 +54,19 @@ P3_HIDDEN_STATES = ((0.9, 0.4, 0.8, -0.3, 0.2, 0.15, 3.0, 1.5, 0.7),
                     (0.0, -0.4, 0.6, 0.2, -0.1, 0.0, 1.0, 0.6, 1.0))
 P3_HIDDEN_THETAS = (2.3, -1.1)
 #: Outside the variants' ranges and off any round grid (the first one never escapes:
-#: the answer is math.inf), so a table of the library's runs over the ranges misses.
+#: the answer is math.inf, which earns nothing alone), so a table of the library's
+#: runs over the ranges misses.
 P3_HIDDEN_ESCAPES = ((0.713, 1.337), (1.571, 2.193), (1.093, 1.618))
+
+
+def _p3_escape_inputs(values: Params) -> list[tuple[float, float]]:
+    return [(values["theta"], values["x1_0"]), *P3_HIDDEN_ESCAPES]
+
+
+def _p3_never(values: Params) -> tuple[int, ...]:
+    return tuple(i for i, (t, x) in enumerate(_p3_escape_inputs(values))
+                 if ref.p3_escape({"theta": t, "x1_0": x}) == float("inf"))
+
 
 #: Problem 5's hidden time constants [s]: outside the variants' range (0.03, 0.3) too.
 P5_HIDDEN_TAUS = (0.0173, 0.214, 0.437)
@@ -82,69 +75,144 @@ P5_HIDDEN_TAUS = (0.0173, 0.214, 0.437)
 #: problem's, where a governor with too little margin lets x out.
 P6_HIDDEN_REFERENCES = ((4.37, 0.83), (5.21, 0.29), (6.0, 1.0))
 
+#: Problem 8's hidden points: none where a wrong odd function is right too (x = 0).
+P8_HIDDEN_POINTS = (0.2, 1.3, -2.0)
+
+
+def _p8_points(values: Params) -> list[tuple[float]]:
+    return [(x,) for x in (*P8_HIDDEN_POINTS, 1.7 * values["xbar"])]
+
+
+def _p8_difference(values: Params) -> list[float]:
+    a, b = values["a"], values["a"] / values["xbar"] ** 2
+    return [a * x - b * x**3 for (x,) in _p8_points(values)]
+
+
+def _p9(values: Params, scenario: str) -> Any:
+    return ref.p9_audit(values["theta1"], values["theta2"], values["tau"], scenario)
+
 
 def _p9_verdict(scenario: str) -> Any:
-    def expected(values: Params) -> bool:
-        return key.p9_audit(values["theta1"], values["theta2"], values["tau"],
-                                scenario).justified
-    return expected
+    """The verdict of the audit of the variant's plant: the right boolean, and the lag
+    that audit identified (so an audit of another plant, the default one, earns
+    nothing)."""
+    name = f"justified_{scenario}"
+
+    def accept(datas: dict[str, Any], values: Params) -> tuple[bool, str]:
+        verdict = datas[name]
+        lag = key.read_number(datas["identified_lag"])
+        if verdict.get("type") != "boolean" or lag is None:
+            return False, f"`{name}` must be a boolean and `identified_lag` a number"
+        want = _p9(values, "hidden").identification.lag
+        same_plant = abs(lag - want) <= 5e-4 * abs(want)
+        right = verdict["value"] is bool(_p9(values, scenario).justified)
+        return right and same_plant, "the verdict of the audit of your plant"
+    return accept
 
 
 #: Problem number to its hidden checks.
 HIDDEN_CHECKS: dict[int, tuple[Check, ...]] = {
-    1: (Check("closed_loop", "u", 2, "your laws on another plant: V never grows",
-              hidden=True, accept=_p1_closed_loop,
-              uses=("u", "theta1_hat_dot", "theta2_hat_dot"),
+    1: (Check("rate", "u", 2, "V' = -k e^2 exactly with your u", hidden=True,
+              accept=_p1_rate,
               hint="Section 4: V' = -k e^2 must hold for every theta, gain and reference, "
-                   "not only the lesson's"),),
-    2: (Check("radius_hidden", "radius", 2, "radius() on other values", hidden=True,
-              inputs=lambda v: [(0.3, 5.0, 2.0), (0.1, 2.0, 3.9), (1.0, 10.0, 10.0)],
-              expected=lambda v: [key.p2_radius({"delta_bar": d, "k": k, "epsilon": e})
-                                  for d, k, e in ((0.3, 5.0, 2.0), (0.1, 2.0, 3.9),
-                                                  (1.0, 10.0, 10.0))],
+                   "with nothing added to the cancellation"),),
+    2: (Check("rho_value", "rho", 2, "the radius for the problem's numbers", hidden=True,
+              expected=ref.p2_radius,
+              hint="Section 5: set the Young bound on V' (Problem 1's V' plus e Delta) to "
+                   "zero and solve for |e|"),
+        Check("radius_hidden", "radius", 3, "radius() on the problem's values and others",
+              hidden=True, inputs=_p2_radius_inputs,
+              expected=lambda v: [ref.p2_radius({"delta_bar": d, "k": k, "epsilon": e})
+                                  for d, k, e in _p2_radius_inputs(v)],
               hint="use the function's arguments, not the problem's numbers"),
-        Check("best_epsilon_hidden", "best_epsilon", 1, "best_epsilon() at other gains",
-              hidden=True, inputs=lambda v: [(2.5,), (7.0,), (11.0,)],
-              expected=lambda v: [2.5, 7.0, 11.0], rel=1e-9, abs=1e-12,
-              hint="Section 5: the optimum depends on k alone")),
-    3: (Check("law_hidden", "backstepping_law", 2, "your law at other states and gains",
+        Check("best_epsilon_hidden", "best_epsilon", 2, "best_epsilon() at the problem's "
+              "gain and others", hidden=True, inputs=_p2_gain_inputs,
+              expected=lambda v: [k for (k,) in _p2_gain_inputs(v)], rel=1e-9, abs=1e-12,
+              hint="Section 5: the radius is smallest where its denominator is largest; "
+                   "maximise it over epsilon")),
+    3: (Check("method_value", "structural_method", 1, "the strict-feedback structure's "
+              "method", hidden=True, expected=lambda v: "backstepping",
+              hint="Sections 6 and 18: x2 acts as a virtual input of the first equation"),
+        Check("law_hidden", "backstepping_law", 2, "your law at other states and gains",
               hidden=True, inputs=lambda v: list(P3_HIDDEN_STATES),
+              uses=("backstepping_law", "virtual_control"),
               accept=key.backstepping_law_accept("law_hidden", P3_HIDDEN_STATES,
                                                  P3_HIDDEN_THETAS),
               hint="use the function's arguments (c1, c2, gamma), not fixed numbers"),
-        Check("escape_hidden", "naive_escape_time", 2, "your simulation at other theta, x1(0)",
-              hidden=True, inputs=lambda v: list(P3_HIDDEN_ESCAPES),
-              expected=lambda v: [key.p3_escape({"theta": t, "x1_0": x})
-                                  for t, x in P3_HIDDEN_ESCAPES], rel=0.0, abs=0.02,
-              hint="use the arguments theta and x1_0, and stop at |x1| = 50")),
+        Check("escape_hidden", "naive_escape_time", 3, "your simulation at the problem's "
+              "theta, x1(0) and others", hidden=True, inputs=_p3_escape_inputs,
+              expected=lambda v: [ref.p3_escape({"theta": t, "x1_0": x})
+                                  for t, x in _p3_escape_inputs(v)], trivial=_p3_never,
+              hint="Sections 6 and 18: use the arguments theta and x1_0, integrate the "
+                   "three states (x1, x2, theta_hat) accurately (rtol 1e-8 or a step of "
+                   "1e-3 s) and stop at |x1| = 50")),
     4: (Check("xi", "xi_value", 2, "the mean-value point", hidden=True,
-              expected=key.p4_xi,
-              hint="Section 7: with your multiplier m, solve f(x, theta) - f(x, theta_hat) "
-                   "= m(x, xi) (theta - theta_hat) for xi at other numbers"),),
-    5: (Check("sup_hidden", "mismatch_sup", 2, "mismatch_sup at other tau", hidden=True,
-              inputs=lambda v: [(t,) for t in P5_HIDDEN_TAUS],
-              expected=lambda v: [key.mismatch_sup(t) for t in P5_HIDDEN_TAUS],
-              rel=1e-4, abs=1e-7, hint="use the argument tau and the last 5 s only"),),
-    6: (Check("governor", "governor", 2, "your governor on references you have not seen",
+              expected=ref.p4_xi,
+              hint="Section 7: solve f(x, theta) - f(x, theta_hat) = m(x, xi) "
+                   "(theta - theta_hat) for xi with the multiplier of Section 7"),),
+    5: (Check("sup_hidden", "mismatch_sup", 4, "mismatch_sup at the problem's tau and "
+              "others", hidden=True,
+              inputs=lambda v: [(v["tau"],), *((t,) for t in P5_HIDDEN_TAUS)],
+              expected=lambda v: [ref.mismatch_sup(t) for t in (v["tau"], *P5_HIDDEN_TAUS)],
+              hint="Section 11: use the argument tau; the four states x, theta1_hat, "
+                   "theta2_hat, z; u_c from the certainty-equivalence law; the samples "
+                   "with 15 <= t <= 20 only"),),
+    6: (Check("sufficient_value", "sufficient", 1, "universal approximation alone",
+              hidden=True, expected=lambda v: False,
+              hint="Section 9: on which set is the approximation error certified?"),
+        Check("escape_value", "escape_time", 1, "the escape time of the ungoverned loop",
+              hidden=True, expected=ref.p6_escape,
+              hint="Section 9: the first time |x| reaches 20 in the run the statement "
+                   "names"),
+        Check("governor", "governor", 2, "your governor on references you have not seen",
               hidden=True, inputs=lambda v: key.governor_inputs(P6_HIDDEN_REFERENCES),
               accept=key.governor_accept("governor", lambda v: P6_HIDDEN_REFERENCES),
               hint="Section 9: larger and faster references push the state further past "
-                   "the governed reference; leave a margin for the tracking error"),),
-    7: (Check("lambda_min", "lambda_min", 1, "the smallest eigenvalue", hidden=True,
+                   "the governed reference; leave a margin for the tracking error")),
+    7: (Check("matrix_value", "excitation", 2, "the averaged regressor outer product",
+              hidden=True, expected=lambda v: ref.excitation_matrix(v["amplitude"]),
+              hint="Section 4: the period means of sin^2, sin^4 and sin^6"),
+        Check("lambda_min", "lambda_min", 1, "the smallest eigenvalue", hidden=True,
               expected=lambda v: float(np.linalg.eigvalsh(
-                  key.excitation_matrix(v["amplitude"]))[0]),
-              hint="numpy.linalg.eigvalsh of your matrix"),),
-    8: (Check("difference", "difference", 1, "difference() at other x", hidden=True,
-              inputs=lambda v: [(0.0,), (0.2,), (1.3,), (-2.0,)],
-              expected=lambda v: [v["a"] * x - v["a"] / v["xbar"] ** 2 * x**3
-                                  for x in (0.0, 0.2, 1.3, -2.0)],
-              rel=1e-9, abs=1e-12,
-              hint="Section 8: the difference as the statement defines it, with your b"),),
-    9: (Check("matched", "justified_matched", 1, "the verdict without the actuator",
-              hidden=True, expected=_p9_verdict("matched"),
-              hint="audit_plant(Configuration(basis=..., ...), 'matched').justified"),
+                  ref.excitation_matrix(v["amplitude"]))[0]),
+              hint="Section 4: the smallest eigenvalue of the averaged matrix for the "
+                   "problem's amplitude (check the matrix's entries first)"),
+        Check("constant_value", "constant_reference_pe", 1, "a constant reference",
+              hidden=True, expected=lambda v: False,
+              hint="Section 4: what rank has phi phi^T at a fixed x?")),
+    8: (Check("b_value", "b_equivalent", 2, "equal vector fields at x = xbar", hidden=True,
+              expected=lambda v: v["a"] / v["xbar"] ** 2,
+              hint="Section 8: equate the two right-hand sides at x = xbar"),
+        Check("difference", "difference", 1, "difference() at other x", hidden=True,
+              inputs=_p8_points, expected=_p8_difference, rel=1e-9, abs=1e-12,
+              hint="Section 8: the difference as the statement defines it, with the b "
+                   "that equates the vector fields"),
+        Check("setpoint_value", "setpoint_distinguishes", 1, "regulation at one point",
+              hidden=True, expected=lambda v: False,
+              hint="Section 8: which input holds each plant at xbar?")),
+    9: (Check("basis_value", "basis", 1, "the regressor", hidden=True,
+              expected=lambda v: ("sin(x)", "x|x|"),
+              hint="Section 10, question 1: which functions of x multiply the unknown "
+                   "coefficients?"),
+        Check("count_value", "unknown_coefficients", 1, "the number of unknown "
+              "coefficients", hidden=True, expected=lambda v: 2.0,
+              hint="Section 10, question 1"),
+        Check("k_tau_value", "k_tau", 1, "the bandwidth ratio", hidden=True,
+              expected=lambda v: 3.0 * v["tau"],
+              hint="Section 11: the lesson's rule of thumb compares k with 1/tau"),
+        Check("identified_value", "identified_lag", 1, "the lag the audit identified",
+              hidden=True, expected=lambda v: float(_p9(v, "hidden").identification.lag),
+              hint="audit_plant(Configuration(basis=..., theta1=..., theta2=..., "
+                   "actuator_time_constant=tau, ...), 'hidden').identification.lag for "
+                   "your variant's numbers"),
+        Check("matched", "justified_matched", 1, "the verdict without the actuator",
+              hidden=True, accept=_p9_verdict("matched"),
+              uses=("justified_matched", "identified_lag"),
+              hint="audit_plant(Configuration(basis=..., ...), 'matched').justified, for "
+                   "your variant's plant"),
         Check("hidden", "justified_hidden", 1, "the verdict with the actuator", hidden=True,
-              expected=_p9_verdict("hidden"), hint="the same audit for the 'hidden' plant")),
+              accept=_p9_verdict("hidden"), uses=("justified_hidden", "identified_lag"),
+              hint="the same audit for the 'hidden' plant, with your variant's tau")),
 }
 
 
@@ -152,17 +220,17 @@ HIDDEN_CHECKS: dict[int, tuple[Check, ...]] = {
 
 
 def _hidden_variants(number: int, values: Params) -> dict[str, dict[str, dict[str, Any]]]:
-
+    """The hidden checks' variants that :mod:`.discrimination` does not declare."""
     import sympy
 
     public = discrimination.DISCRIMINATION[number](values)
     if number == 1:
-        return {"closed_loop": {"mutants": public["control"]["mutants"],
-                                "alternatives": public["control"]["alternatives"]}}
-    if number == 2:
-        return {"radius_hidden": {"mutants": public["radius_public"]["mutants"],
-                                  "alternatives": public["radius_public"]["alternatives"]},
-                "best_epsilon_hidden": public["best_epsilon"]}
+        x, r, k = sympy.symbols("x r k", real=True)
+        right = public["control"]["alternatives"]["expanded"]
+        return {"rate": {"mutants": {**public["control"]["mutants"],
+                                     "2 k e": right - k * (x - r),
+                                     "an extra -e^3": right - (x - r) ** 3},
+                         "alternatives": public["control"]["alternatives"]}}
     if number == 3:
         from adaptive_audit_instructor.reference_code import student_namespace
 
@@ -170,18 +238,11 @@ def _hidden_variants(number: int, values: Params) -> dict[str, dict[str, dict[st
         return {"law_hidden": {"mutants": {**public["law"]["mutants"],
                                            "c1 where c2 belongs": student["law_c1_for_c2"],
                                            "gamma fixed at 2": student["law_gamma_fixed"]},
-                               "alternatives": public["law"]["alternatives"]},
-                "escape_hidden": {"mutants": {
-                    **{label: f for label, f in public["escape"]["mutants"].items()
-                       if label != "the lesson's numbers"},
-                    "the problem's own escape, hard-coded":
-                        student["returns"](key.p3_escape(values))},
-                    "alternatives": public["escape"]["alternatives"]}}
+                               "alternatives": public["law"]["alternatives"]}}
     if number == 4:
-        return {"xi": {"mutants": public["xi_between"]["mutants"],
+        return {"xi": {"mutants": {label: value for label, value in
+                                   public["xi_between"]["mutants"].items()},
                        "alternatives": public["xi_between"]["alternatives"]}}
-    if number == 5:
-        return {"sup_hidden": public["sup_public"]}
     if number == 6:
         from adaptive_audit_instructor.reference_code import student_namespace
 
@@ -194,17 +255,24 @@ def _hidden_variants(number: int, values: Params) -> dict[str, dict[str, dict[st
                                          "a library call": student["governor_from_library"]},
                              "alternatives": public["governor_public"]["alternatives"]}}
     if number == 7:
-        matrix = key.excitation_matrix(values["amplitude"])
+        matrix = ref.excitation_matrix(values["amplitude"])
         eigenvalues = np.linalg.eigvalsh(matrix)
         return {"lambda_min": {"mutants": {"largest": float(eigenvalues[1]),
                                            "determinant": float(np.linalg.det(matrix)),
                                            "trace": float(np.trace(matrix))},
                                "alternatives": {"eigvals": float(min(np.linalg.eigvals(
-                                   matrix).real)), "sympy": sympy.Float(eigenvalues[0])}}}
+                                   matrix).real)), "sympy": sympy.Float(eigenvalues[0]),
+                                   "rounded to 4 significant figures":
+                                       float(f"{eigenvalues[0]:.4g}")}}}
     if number == 8:
         a, xbar = values["a"], values["xbar"]
         return {"difference": {"mutants": {"b = a / xbar": lambda x: a * x - a / xbar * x**3,
-                                           "sign": lambda x: a / xbar**2 * x**3 - a * x},
+                                           "sign": lambda x: a / xbar**2 * x**3 - a * x,
+                                           "zero": lambda x: 0.0 * x,
+                                           "the lesson's a = 1, b = 4":
+                                               (lambda x: x - 4.0 * x**3)
+                                               if abs(a - 1) + abs(a / xbar**2 - 4) > 1e-6
+                                               else (lambda x: x - 2.0 * x**3)},
                                "alternatives": {"numpy": lambda x: np.polyval(
                                    [-a / xbar**2, 0, a, 0], x)}}}
     if number == 9:

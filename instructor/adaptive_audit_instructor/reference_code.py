@@ -156,6 +156,21 @@ def escape_from_library(theta, x1_0):
     return simulate_strict_feedback("naive", theta=theta, x0=(x1_0, 0.0)).divergence_time
 
 
+def escape_at_blow_up(theta, x1_0):
+    """No |x1| = 50 stop: the time at which the solver gives up on the blow-up."""
+    def rate(t, s):
+        x1, x2, theta_hat = s
+        r, r_dot = 0.5 * np.sin(0.5 * t), 0.25 * np.cos(0.5 * t)
+        z1 = x1 - r
+        u = -theta_hat * x1**2 - 2 * z1 - 2 * (x2 - r_dot) - 0.125 * np.sin(0.5 * t)
+        return [x2 + theta * x1**2, u, 2 * x1**2 * z1]
+
+    with np.errstate(all="ignore"):
+        run = solve_ivp(rate, (0.0, 20.0), [x1_0, 0.0, 0.0], method="DOP853", rtol=1e-10,
+                        atol=1e-12)
+    return float(run.t[-1]) if run.status != 0 else math.inf
+
+
 def naive_escape_time_rk4(theta, x1_0, dt=1e-3):
     def rate(t, s):
         x1, x2, theta_hat = s

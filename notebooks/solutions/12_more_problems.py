@@ -154,7 +154,8 @@ assert np.allclose(sorted(roots.real), sorted([-xbar, 0.0, xbar]))
 # in the library's basis names (`basis`), the number of unknown coefficients
 # (`unknown_coefficients`), and $k\tau$ for the lesson's $k = 3$ (`k_tau`). Then run the
 # library's audit (`audit_plant`) on both versions, without disturbance, and report
-# its verdicts (`justified_matched`, `justified_hidden`).
+# its verdicts (`justified_matched`, `justified_hidden`) and the actuator time constant
+# the audit identified online for the version with the actuator (`identified_lag`).
 
 # %%
 print(describe(9))
@@ -164,7 +165,7 @@ p9 = parameters(9, EXERCISE_PARAMETERS)
 from adaptive_audit import Configuration, audit_plant
 
 with answer("basis", "unknown_coefficients", "k_tau", "justified_matched",
-            "justified_hidden"):
+            "justified_hidden", "identified_lag"):
     ### BEGIN SOLUTION
     basis = ["sin(x)", "x|x|"]
     unknown_coefficients = 2
@@ -174,6 +175,7 @@ with answer("basis", "unknown_coefficients", "k_tau", "justified_matched",
     audits = {s: audit_plant(plant, s) for s in ("matched", "hidden")}
     justified_matched = audits["matched"].justified
     justified_hidden = audits["hidden"].justified
+    identified_lag = audits["hidden"].identification.lag
     ### END SOLUTION
 
 # %%
@@ -193,6 +195,14 @@ for name, audit in audits.items():
               f"{'flagged' if m.flagged else 'quiet'})")
 print(f"k tau = {k_tau:.3g}")
 assert justified_matched
+
+# %% [markdown] tags=["solution"]
+# The audit never reads the simulated actuator's $\tau$: it fits the lag from the
+# measured input and state alone, and its estimate lands within 10 % of the true value.
+
+# %% tags=["solution"]
+print(f"identified lag {identified_lag:.4g} s, true tau {p9['tau']:g} s")
+assert abs(identified_lag / p9["tau"] - 1) < 0.10
 
 # %% tags=["hidden-check"]
 from adaptive_audit.exercises import grade

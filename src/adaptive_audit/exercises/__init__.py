@@ -272,8 +272,10 @@ class ProblemReport:
                  "not attempted": "TODO", "missing": "MISSING", "error": "ERROR"}
         if self.note:
             return f"Problem {self.problem.number} ({self.problem.title}): {self.note}"
-        lines = [f"Problem {self.problem.number} ({self.problem.title}), public checks: "
-                 f"{self.score:g} / {self.points:g} points"]
+        heading = f"Problem {self.problem.number} ({self.problem.title}), public checks"
+        lines = [f"{heading}: {self.score:g} / {self.points:g} points" if self.points else
+                 f"{heading} of form and properties, for no points (the values are judged "
+                 "after submission)"]
         for r in self.results:
             lines.append(f"  [{marks[r.status]}] {r.check} ({r.points:g} pt): {r.message}")
         hidden = self.problem.points_hidden

@@ -2,8 +2,11 @@
 
 This module says what each problem asks (its parameters and their sound ranges, the
 answers to define and the checks that judge them, with points and hints, and the
-points of the hidden checks) and nothing of the answers: how the public checks judge
-is in :mod:`adaptive_audit.exercises.public`, which
+points of the hidden checks) and nothing of the answers.  A public check judges a
+property of the answer (an identity, a Lyapunov derivative, a scaling) or, where none
+can be checked without the value, only its form, for no points: every value is judged
+by a hidden check.  How the public checks judge is in
+:mod:`adaptive_audit.exercises.public`, which
 :func:`adaptive_audit.exercises.problems` joins to these declarations, and the hidden
 checks are the instructor's (``adaptive_audit_instructor``).  It is the part of the
 exercise set that the grader's sandbox shows a submission's kernel.
@@ -71,16 +74,16 @@ def public_problems() -> tuple[Problem, ...]:
                    "best_epsilon(k) -> the epsilon that makes the radius smallest"),
             Answer("radius", "function", "radius(delta_bar, k, epsilon) -> float"),
         ), (
-            Check("rho", "rho", 2, "the radius for the problem's numbers",
-                  hint="Section 5: set the Young bound on V' (Problem 1's V' plus e Delta) "
-                       "to zero and solve for |e|"),
-            Check("best_epsilon", "best_epsilon", 1, "best_epsilon() at the problem's k and "
-                  "one more gain", hint="Section 5: the radius is smallest where its "
-                  "denominator is largest; maximise it over epsilon"),
-            Check("radius_public", "radius", 1, "radius() on the problem's values and two "
-                  "more", hint="Section 5: use the function's arguments, not the problem's "
-                  "numbers"),
-        ), hidden_points={"radius": 2, "best_epsilon": 1}, statement=(
+            Check("rho", "rho", 0, "the form of rho: a positive number (its value is "
+                  "judged hidden)", hint="Section 5: a radius is a positive length in e"),
+            Check("best_epsilon", "best_epsilon", 0, "best_epsilon() returns a weight "
+                  "inside (0, 2 k) at the problem's k and one more gain",
+                  hint="Section 5: Young's bound needs 0 < epsilon < 2 k"),
+            Check("radius_public", "radius", 0, "radius() scales as a radius: "
+                  "proportional to delta_bar, halved when k and epsilon double",
+                  hint="Section 5: use the function's arguments, not the problem's "
+                  "numbers; e' = -k e + ... + Delta makes Delta a rate of e"),
+        ), hidden_points={"rho": 2, "radius": 3, "best_epsilon": 2}, statement=(
             "Problem 1's error equation gains a residual: e' = -k e + theta_tilde^T phi + "
             "Delta with |Delta| <= Delta_bar. Young's inequality with weight epsilon, "
             "0 < epsilon < 2 k, bounds V'. With Delta_bar = {delta_bar}, k = {k} and "
@@ -111,24 +114,28 @@ def public_problems() -> tuple[Problem, ...]:
                    "(u, theta_hat_dot), your own code", implement=True),
             Answer("naive_escape_time", "function",
                    "naive_escape_time(theta, x1_0) -> when |x1| first reaches 50 under the "
-                   "naive design [s], from your own simulation", implement=True),
+                   "naive design, from your own simulation", implement=True, within=0.005,
+                   unit="s"),
         ), (
-            Check("method", "structural_method", 1, "the strict-feedback structure's method",
-                  hint="Sections 6 and 18: x2 acts as a virtual input of the first equation"),
+            Check("method", "structural_method", 0, "one of the options (which one is "
+                  "judged hidden)", hint="Sections 6 and 18: pick from the listed options"),
             Check("alpha", "virtual_control", 2,
                   "z1' = -c1 z1 + theta_tilde x1^2 + z2 with your alpha",
                   hint="Section 6: write z1' with x2 = alpha + z2 and ask that no "
                        "theta_hat term and a -c1 z1 term remain"),
             Check("law", "backstepping_law", 2,
-                  "V' = -c1 z1^2 - c2 z2^2 at four states, whatever theta is",
+                  "V' = -c1 z1^2 - c2 z2^2 at four states, whatever theta is, with z2 = "
+                  "x2 - alpha for your alpha", uses=("backstepping_law", "virtual_control"),
                   hint="Section 6: differentiate alpha along x1' = x2 + theta x1^2 and the "
                        "estimate; choose theta_hat' to remove every theta_tilde term of V' "
                        "and u to leave -c2 z2 and cancel the z1 z2 term"),
-            Check("escape", "naive_escape_time", 1,
-                  "naive_escape_time at the problem's theta and x1(0)", rel=0.0, abs=0.02,
-                  hint="Sections 6 and 18: integrate the three states (x1, x2, theta_hat) "
-                       "accurately (rtol 1e-8 or a step of 1e-3 s) and stop at |x1| = 50"),
-        ), hidden_points={"backstepping_law": 2, "naive_escape_time": 2}, statement=(
+            Check("escape", "naive_escape_time", 0,
+                  "naive_escape_time at the problem's theta and x1(0) returns a positive "
+                  "time or math.inf (its value is judged hidden)",
+                  hint="Sections 6 and 18: return a time in seconds, or math.inf if |x1| "
+                       "never reaches 50 within 20 s"),
+        ), hidden_points={"structural_method": 1, "backstepping_law": 2,
+                          "naive_escape_time": 3}, statement=(
             "For x1' = x2 + theta x1^2, x2' = u with theta unknown to the controller: "
             "(a) pick the course's method that exploits this structure, one of: "
             + ", ".join(P3_OPTIONS) + "; (b) give its first virtual control alpha(x1, r, "
@@ -166,15 +173,14 @@ def public_problems() -> tuple[Problem, ...]:
             Answer("mismatch", "expression", "Delta_a in terms of z and u_c", ("z", "u_c")),
             Answer("mismatch_sup", "function",
                    "mismatch_sup(tau) -> sup |z - u_c| over the last 5 s, from your own "
-                   "simulation", implement=True),
+                   "simulation", implement=True, significant=4),
         ), (
             Check("mismatch", "mismatch", 1, "x' = f(x) + u_c + Delta_a with your Delta_a",
                   hint="Section 11: add and subtract the commanded input in x' = f(x) + z"),
-            Check("sup_public", "mismatch_sup", 2, "mismatch_sup at the problem's tau",
-                  rel=1e-4, abs=1e-7, hint="Section 11: the four states x, theta1_hat, "
-                  "theta2_hat, z; u_c from the certainty-equivalence law; the samples with "
-                  "15 <= t <= 20 only"),
-        ), hidden_points={"mismatch_sup": 2}, statement=(
+            Check("sup_public", "mismatch_sup", 0, "mismatch_sup at the problem's tau "
+                  "returns a positive number (its value is judged hidden)",
+                  hint="Section 11: a sup of |z - u_c| is a number above zero"),
+        ), hidden_points={"mismatch_sup": 4}, statement=(
             "The controller is derived for x' = f(x) + u_c; the plant is x' = f(x) + z "
             "with the actuator tau z' = -z + u_c. Give the mismatch Delta_a of the nominal "
             "error equation as a sympy expression in z and u_c. Then write "
@@ -190,23 +196,23 @@ def public_problems() -> tuple[Problem, ...]:
                 {"reference_amplitude": (2.6, 3.4)}, (
             Answer("sufficient", "boolean",
                    "is a small validation error on |x| <= 2 sufficient for stability?"),
-            Answer("escape_time", "number", "when the RBF loop leaves |x| < 20 [s]",
-                   within=0.02),
+            Answer("escape_time", "number", "when the RBF loop leaves |x| < 20",
+                   within=0.02, unit="s"),
             Answer("governor", "function",
                    "governor(r, r_dot) -> (r_g, r_g_dot): the governed reference and its "
                    "time derivative, your own code", implement=True),
         ), (
-            Check("sufficient", "sufficient", 1, "universal approximation alone",
-                  hint="Section 9: on which set is the approximation error certified?"),
-            Check("escape", "escape_time", 1, "the escape time of the ungoverned loop",
-                  hint="Section 9: the first time |x| reaches 20"),
+            Check("sufficient", "sufficient", 0, "a boolean (its value is judged hidden)",
+                  hint="Section 9: answer True or False"),
+            Check("escape", "escape_time", 0, "a positive time (its value is judged hidden)",
+                  hint="Section 9: the first time |x| reaches 20, in seconds"),
             Check("governor_public", "governor", 1,
                   "your governor on the problem's reference: |x| <= 2, small references "
                   "pass, r_g_dot is the derivative of r_g",
                   hint="Section 9: the state follows the governed reference with a "
                        "tracking error, so the governed reference must stay inside |x| <= 2 "
                        "with a margin, change smoothly, and come with its own derivative"),
-        ), hidden_points={"governor": 2}, statement=(
+        ), hidden_points={"sufficient": 1, "escape_time": 1, "governor": 2}, statement=(
             "A Gaussian network of 15 centres on |x| <= 2 "
             "(GaussianNetwork.on_domain((-2, 2), 15)) learns f(x) = sin 2x + x^3/4 "
             "(adaptive_audit.exercises.catalog.rbf_unknown_function) in the adaptive loop "
@@ -226,17 +232,22 @@ def public_problems() -> tuple[Problem, ...]:
         Problem(7, "Persistent excitation", "Section 4", {"amplitude": 0.6},
                 {"amplitude": (0.3, 1.5)}, (
             Answer("excitation", "array",
-                   "mean over one period of phi phi^T, phi = [x, x^3], x = A sin t (2x2)"),
+                   "mean over one period of phi phi^T, phi = [x, x^3], x = A sin t (2x2)",
+                   significant=6),
             Answer("lambda_min", "number", "its smallest eigenvalue", significant=4),
             Answer("constant_reference_pe", "boolean",
                    "is phi persistently exciting when r is constant?"),
         ), (
-            Check("matrix", "excitation", 2, "the averaged regressor outer product",
-                  rel=1e-6, abs=1e-9, hint="Section 4: the period means of sin^2, sin^4 "
-                  "and sin^6"),
-            Check("constant", "constant_reference_pe", 1, "a constant reference",
-                  hint="Section 4: what rank has phi phi^T at a fixed x?"),
-        ), hidden_points={"lambda_min": 1}, statement=(
+            Check("matrix", "excitation", 0, "a symmetric positive semi-definite 2x2 "
+                  "matrix (its entries are judged hidden)",
+                  hint="Section 4: an average of phi phi^T is symmetric and has no "
+                       "negative eigenvalue"),
+            Check("lambda_min_form", "lambda_min", 0, "a number (its value is judged hidden)",
+                  hint="Section 4: the smallest eigenvalue, a real number"),
+            Check("constant", "constant_reference_pe", 0, "a boolean (its value is judged "
+                  "hidden)", hint="Section 4: answer True or False"),
+        ), hidden_points={"excitation": 2, "lambda_min": 1, "constant_reference_pe": 1},
+            statement=(
             "With perfect tracking, x(t) = r(t) = A sin t with A = {amplitude}. For the "
             "regressor phi = [x, x^3]: compute the 2x2 average of phi phi^T over one "
             "period, its smallest eigenvalue, and say whether phi is persistently "
@@ -250,11 +261,16 @@ def public_problems() -> tuple[Problem, ...]:
             Answer("setpoint_distinguishes", "boolean",
                    "does holding x at xbar tell the two plants apart?"),
         ), (
-            Check("b", "b_equivalent", 2, "equal vector fields at x = xbar",
-                  hint="Section 8: equate the two right-hand sides at x = xbar"),
-            Check("setpoint", "setpoint_distinguishes", 1, "regulation at one point",
-                  hint="Section 8: which input holds each plant at xbar?"),
-        ), hidden_points={"difference": 1}, statement=(
+            Check("b", "b_equivalent", 0, "a finite number (its value is judged hidden)",
+                  hint="Section 8: b is a real number"),
+            Check("difference_matches", "difference", 0,
+                  "difference(x) is a x - b x^3 with your own b_equivalent",
+                  uses=("difference", "b_equivalent"),
+                  hint="Section 8: use your b_equivalent in difference"),
+            Check("setpoint", "setpoint_distinguishes", 0, "a boolean (its value is judged "
+                  "hidden)", hint="Section 8: answer True or False"),
+        ), hidden_points={"b_equivalent": 2, "difference": 1, "setpoint_distinguishes": 1},
+            statement=(
             "Plant A is x' = a x + u with a = {a}; plant B is x' = b x^3 + u. A "
             "controller regulates the state at xbar = {xbar}. Give the b for which both "
             "plants have the same vector field at xbar, write difference(x) = a x - "
@@ -267,18 +283,29 @@ def public_problems() -> tuple[Problem, ...]:
             Answer("unknown_coefficients", "number", "how many coefficients are unknown"),
             Answer("k_tau", "number", "k tau for the lesson's k = 3 and the actuator's tau",
                    significant=4),
+            Answer("identified_lag", "number",
+                   "the actuator time constant the audit identified online for the version "
+                   "with the actuator", significant=4, unit="s"),
             Answer("justified_matched", "boolean",
                    "the library's verdict for the plant without the actuator"),
             Answer("justified_hidden", "boolean", "the verdict with the actuator"),
         ), (
-            Check("basis", "basis", 1, "the regressor",
-                  hint="Section 10, question 1: which functions of x multiply the unknown "
-                       "coefficients?"),
-            Check("count", "unknown_coefficients", 1, "the number of unknown coefficients",
-                  hint="Section 10, question 1"),
-            Check("k_tau", "k_tau", 1, "the bandwidth ratio",
-                  hint="Section 11: the lesson's rule of thumb compares k with 1/tau"),
-        ), hidden_points={"justified_matched": 1, "justified_hidden": 1}, statement=(
+            Check("basis", "basis", 0, "distinct functions of x that can be read (which "
+                  "ones is judged hidden)",
+                  hint="Section 10, question 1: write each as in Python or sympy, once"),
+            Check("count", "unknown_coefficients", 0, "a positive number (its value is "
+                  "judged hidden)", hint="Section 10, question 1: a count"),
+            Check("k_tau", "k_tau", 0, "a positive number (its value is judged hidden)",
+                  hint="Section 11: a product of a gain and a time constant"),
+            Check("identified", "identified_lag", 0, "a positive time (its value is "
+                  "judged hidden)", hint="Section 11: the audit's identification holds it"),
+            Check("verdict_matched", "justified_matched", 0, "a boolean (its value is judged "
+                  "hidden)", hint="Section 10: the audit's verdict is True or False"),
+            Check("verdict_hidden", "justified_hidden", 0, "a boolean (its value is judged "
+                  "hidden)", hint="Section 10: the audit's verdict is True or False"),
+        ), hidden_points={"basis": 1, "unknown_coefficients": 1, "k_tau": 1,
+                          "identified_lag": 1, "justified_matched": 1,
+                          "justified_hidden": 1}, statement=(
             "A new plant: x' = theta1 sin x + theta2 x|x| + u with unknown theta1, theta2 "
             "(the simulation uses theta1 = {theta1}, theta2 = {theta2}), and a second "
             "version whose input passes through an actuator tau z' = -z + u_c with "
@@ -289,5 +316,7 @@ def public_problems() -> tuple[Problem, ...]:
             "actuator_time_constant=tau, disturbance_amplitude=0.0), scenario) with "
             "scenario 'matched' and 'hidden'; basis takes two of the names in "
             "adaptive_audit.models.BASIS_FUNCTIONS) and report its verdicts "
-            "(justified_matched, justified_hidden).")),
+            "(justified_matched, justified_hidden) and, for the version with the actuator, "
+            "the time constant it identified online (identified_lag, the audit's "
+            "identification.lag, in seconds).")),
     )

@@ -107,7 +107,7 @@ def _choice(answer: Answer, got: str, want: Any) -> tuple[bool, str]:
 
 def _set(answer: Answer, items: list[str], want: Any) -> tuple[bool, str]:
     wanted = [parse_term(w) for w in want]
-    unknown, matched, wrong = [], set(), []
+    unknown, matched, wrong, twice = [], set(), [], False
     for item in items:
         try:
             term = parse_term(item)
@@ -117,6 +117,8 @@ def _set(answer: Answer, items: list[str], want: Any) -> tuple[bool, str]:
         hit = next((i for i, w in enumerate(wanted) if same_expression(term, w)), None)
         if hit is None:
             wrong.append(item)
+        elif hit in matched:
+            twice = True
         else:
             matched.add(hit)
     if unknown:
@@ -126,7 +128,7 @@ def _set(answer: Answer, items: list[str], want: Any) -> tuple[bool, str]:
     if len(matched) < len(wanted):
         missing = len(wanted) - len(matched)
         notes.append(f"{missing} {'is' if missing == 1 else 'are'} missing")
-    if len(items) != len(set(items)):
+    if twice or len(items) != len(set(items)):
         notes.append("a term is listed twice")
     return not notes, "; ".join(notes) or "the right terms"
 
@@ -204,7 +206,8 @@ def compare_answer(check: Check, answer: Answer, data: dict[str, Any], want: Any
         if values.shape != target.shape:
             return False, f"`{answer.name}` has shape {values.shape}; it should have shape " \
                           f"{target.shape}"
-        close = np.abs(values - target) <= check.abs + check.rel * np.abs(target)
+        rel, tolerance = answer.tolerance or (check.rel, check.abs)
+        close = np.abs(values - target) <= tolerance + rel * np.abs(target)
         if close.all():
             return True, f"`{answer.name}` is right"
         wrong = []

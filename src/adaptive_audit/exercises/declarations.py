@@ -62,13 +62,16 @@ class Answer:
         nothing, whatever it returns (see
         :func:`~adaptive_audit.exercises.extraction.extract_from_request`).
     significant : int, optional
-        For a number or a function's numbers: judged to this many significant
+        For a number, an array's entries or a function's numbers: judged to this many
+        significant
         figures (a value rounded to them passes; relative tolerance
         ``5 * 10**-significant``), stated to the student with the answer.
     within : float, optional
         For a number or a function's numbers: judged to within this absolute
         tolerance, in the answer's units (stated too).  At most one of the two; with
         neither, each check's own tolerance applies.
+    unit : str
+        The answer's unit, stated with ``within`` ("judged to within 0.02 s").
     """
 
     name: str
@@ -80,6 +83,7 @@ class Answer:
     implement: bool = False
     significant: int | None = None
     within: float | None = None
+    unit: str = ""
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
@@ -94,7 +98,7 @@ class Answer:
         if self.implement and self.kind != "function":
             raise ValueError(f"answer `{self.name}`: only a function is implemented")
         if (self.significant is not None or self.within is not None) and \
-                self.kind not in ("number", "function"):
+                self.kind not in ("number", "array", "function"):
             raise ValueError(f"answer `{self.name}`: only numbers have a precision")
         if self.significant is not None and self.within is not None:
             raise ValueError(f"answer `{self.name}`: give significant or within, not both")
@@ -119,7 +123,7 @@ class Answer:
         if self.significant is not None:
             return f"judged to {self.significant} significant figures"
         if self.within is not None:
-            return f"judged to within {self.within:g}"
+            return f"judged to within {self.within:g}" + (f" {self.unit}" if self.unit else "")
         return ""
 
 
@@ -153,6 +157,10 @@ class Check:
     hint : str
         Where to look when the check fails: the lesson's section and equation, never
         the result.
+    trivial : callable, optional
+        ``trivial(params) -> indices`` of a function check's inputs on which a trivial
+        answer is right (``math.inf`` where the answer is "never"): they must be right
+        for the check to pass, but earn no share of partial credit.
     diagnose : callable, optional
         ``diagnose(values, params) -> str or None``: for a failed check, what property
         the answer violates (e.g. "V' still holds a theta1_tilde term"), computed from
@@ -174,6 +182,7 @@ class Check:
     hint: str = ""
     diagnose: Callable[[dict[str, Any], Params], str | None] | None = field(
         default=None, repr=False)
+    trivial: Callable[[Params], tuple[int, ...]] | None = field(default=None, repr=False)
 
     @property
     def reads(self) -> tuple[str, ...]:

@@ -156,23 +156,30 @@ def _compare_function(check: Check, answer: Answer, data: dict[str, Any], values
     wants = check.expected(values) if check.expected else []
     if not isinstance(outputs, list) or len(outputs) != len(inputs):
         return False, f"`{answer.name}` was not evaluated on every input", 0.0
-    failures = []
-    for arguments, want, out in zip(inputs, wants, outputs):
+    failures, right_indices = [], []
+    for index, (arguments, want, out) in enumerate(zip(inputs, wants, outputs)):
         call = f"{answer.name}({', '.join(repr(a) for a in arguments)})"
         got = out.get("value")
         if out.get("status") != "ok":
             failures.append(f"{call} raised {out.get('value')}")
         elif out.get("type") == "number" and isinstance(got, str) and \
                 math.isinf(float(want)) and float(got) == float(want):
-            continue  # math.inf where the answer is "never"
+            right_indices.append(index)  # math.inf where the answer is "never"
+            continue
         elif out.get("type") != "number" or isinstance(got, str):
             failures.append(f"{call} returned {described_kind(out)}, not a finite number")
         elif not number_close(got, float(want), check, answer):
             # an implemented answer gets no direction: a student could bisect on it
             failures.append(f"{call} is not within the tolerance" if answer.implement
                             else f"{call} {miss_in_words(got, float(want))}")
+        else:
+            right_indices.append(index)
     if failures:
         right = len(inputs) - len(failures)
+        # inputs where a trivial answer is right earn no share on their own
+        trivial = set(check.trivial(values)) if check.trivial else set()
+        counted = [i for i in range(len(inputs)) if i not in trivial]
+        share = sum(1 for i in right_indices if i not in trivial) / max(len(counted), 1)
         return False, f"{right} of {len(inputs)} input(s) right; " + "; ".join(failures[:3]), \
-            right / len(inputs)
+            share
     return True, f"{len(inputs)} input(s) right", 1.0

@@ -1,44 +1,38 @@
 """Problem 3: unmatched uncertainty, and the backstepping law judged by a property.
 
-A student's ``backstepping_law`` passes when ``V' + c1 z1^2 + c2 z2^2 = 0`` at every
-state for two true values of ``theta`` (:func:`backstepping_law_accept`); the naive
-design's escape time is the library's strict-feedback run (:func:`p3_escape`).
+A student's virtual control passes when it gives ``z1' = -c1 z1 + theta_tilde x1^2 + z2``
+for every ``theta`` (:func:`p3_alpha_property`), and ``backstepping_law`` when
+``V' + c1 z1^2 + c2 z2^2 = 0`` at every state for two true values of ``theta``
+(:func:`backstepping_law_accept`).  The naive design's escape time is judged hidden.
 """
 
 from __future__ import annotations
 
-import functools
-import math
 from collections.abc import Callable
 from typing import Any
 
 from adaptive_audit.exercises.declarations import Params
-from adaptive_audit.exercises.public.reading import read_pairs, symbols
+from adaptive_audit.exercises.public.reading import parse_expression, read_pairs, symbols
 
-__all__ = ["p3_escape", "p3_alpha", "P3_PUBLIC_STATES", "backstepping_rate_gap",
-           "backstepping_law_accept"]
-
-
-def p3_escape(values: Params) -> float:
-    """The naive design's escape time at ``values["theta"]`` and ``values["x1_0"]``.
-
-    Cached by those two: a warm judge runs each fixed hidden pair once per process.
-    """
-    return _escape(values["theta"], values["x1_0"])
+__all__ = ["p3_alpha_property", "P3_PUBLIC_STATES", "backstepping_rate_gap",
+           "backstepping_law_accept", "alpha_functions"]
 
 
-@functools.lru_cache(maxsize=64, typed=True)
-def _escape(theta: float, x1_0: float) -> float:
-    from adaptive_audit.plants.backstepping import simulate_strict_feedback
+def p3_alpha_property(datas: dict[str, Any], _: Params) -> tuple[bool, str]:
+    """With ``x2 = alpha + z2``, ``z1' = -c1 z1 + theta_tilde x1^2 + z2`` for every ``theta``
+    (``z1 = x1 - r``, ``x1' = x2 + theta x1^2``): the property Section 6 asks of alpha."""
+    import sympy
 
-    run = simulate_strict_feedback("naive", theta=theta, x0=(x1_0, 0.0))
-    return math.inf if run.divergence_time is None else float(run.divergence_time)
-
-
-def p3_alpha() -> Any:
-    x1, r, r_dot, theta_hat, c1 = symbols("x1 r r_dot theta_hat c1")
-    return r_dot - c1 * (x1 - r) - theta_hat * x1**2
-
+    alpha = parse_expression(datas["virtual_control"])
+    x1, r, r_dot, theta, theta_hat, c1, z2 = symbols("x1 r r_dot theta theta_hat c1 z2")
+    z1 = x1 - r
+    rest = sympy.simplify(sympy.expand(
+        (alpha + z2 + theta * x1**2 - r_dot) - (-c1 * z1 + (theta - theta_hat) * x1**2 + z2)))
+    if rest == 0:
+        return True, "z1' = -c1 z1 + theta_tilde x1^2 + z2 with your alpha"
+    names = sorted(s.name for s in rest.free_symbols)
+    where = f"the part in {', '.join(names)}" if names else "a constant part"
+    return False, f"with your alpha, z1' - (-c1 z1 + theta_tilde x1^2 + z2) keeps {where}"
 
 
 #: Problem 3's public states: (x1, x2, theta_hat, r, r_dot, r_ddot, c1, c2, gamma).
@@ -48,31 +42,46 @@ P3_PUBLIC_STATES = ((0.7, -0.3, 0.4, 0.2, 0.1, -0.05, 2.0, 2.0, 2.0),
                     (0.3, 0.0, 0.0, 0.3, 0.0, 0.0, 1.0, 1.0, 0.5))
 
 
+def alpha_functions(data: dict[str, Any]) -> Callable[..., tuple[float, ...]]:
+    """The student's alpha and its partial derivatives in ``x1, theta_hat, r, r_dot``,
+    as one numeric function of ``(x1, r, r_dot, theta_hat, c1)``."""
+    import sympy
+
+    alpha = parse_expression(data)
+    names = symbols("x1 r r_dot theta_hat c1")
+    x1, r, r_dot, theta_hat, _ = names
+    parts = [alpha] + [sympy.diff(alpha, s) for s in (x1, theta_hat, r, r_dot)]
+    return sympy.lambdify(names, parts, "math")  # type: ignore[no-any-return]
+
+
 def backstepping_rate_gap(state: tuple[float, ...], u: float, theta_hat_dot: float,
-                          theta: float) -> tuple[float, float]:
+                          theta: float, alpha: Callable[..., tuple[float, ...]]
+                          ) -> tuple[float, float]:
     """``V' + c1 z1^2 + c2 z2^2`` of Problem 3 at ``state`` for a true ``theta``, and
     the size of the terms it sums (for a relative tolerance).
 
     ``V = z1^2/2 + z2^2/2 + (theta - theta_hat)^2/(2 gamma)``, ``z1 = x1 - r``,
-    ``z2 = x2 - alpha``, ``alpha = -c1 z1 - theta_hat x1^2 + r'`` (Section 6), along
-    ``x1' = x2 + theta x1^2``, ``x2' = u``.
+    ``z2 = x2 - alpha`` with the student's ``alpha`` (:func:`alpha_functions`), along
+    ``x1' = x2 + theta x1^2``, ``x2' = u``, ``theta_hat' = theta_hat_dot``; ``alpha'`` by
+    the chain rule (Section 6).
     """
     x1, x2, theta_hat, r, r_dot, r_ddot, c1, c2, gamma = state
+    value, d_x1, d_theta_hat, d_r, d_r_dot = alpha(x1, r, r_dot, theta_hat, c1)
     z1 = x1 - r
-    z2 = x2 - (-c1 * z1 - theta_hat * x1**2 + r_dot)
-    alpha_dot = ((-c1 - 2 * theta_hat * x1) * (x2 + theta * x1**2) - x1**2 * theta_hat_dot
-                 + c1 * r_dot + r_ddot)
+    z2 = x2 - value
+    alpha_dot = (d_x1 * (x2 + theta * x1**2) + d_theta_hat * theta_hat_dot + d_r * r_dot
+                 + d_r_dot * r_ddot)
     terms = (z1 * (x2 + theta * x1**2 - r_dot), z2 * u, -z2 * alpha_dot,
              -(theta - theta_hat) * theta_hat_dot / gamma, c1 * z1**2, c2 * z2**2)
     return sum(terms), sum(abs(t) for t in terms)
 
 
-
 def backstepping_law_accept(check_id: str, states: tuple[tuple[float, ...], ...],
                             thetas: tuple[float, float]
                             ) -> Callable[[dict[str, Any], Params], tuple[bool, str]]:
-    """A property check of Problem 3's law: ``V' = -c1 z1^2 - c2 z2^2`` at ``states``
-    for both true ``thetas``; a failure names the kind of term that remains."""
+    """A property check of Problem 3's law with the student's own alpha:
+    ``V' = -c1 z1^2 - c2 z2^2`` at ``states`` for both true ``thetas``; a failure
+    names the kind of term that remains."""
     def accept(datas: dict[str, Any], values: Params) -> tuple[bool, str]:
         data = datas["backstepping_law"]
         if data.get("type") != "function":
@@ -80,19 +89,24 @@ def backstepping_law_accept(check_id: str, states: tuple[tuple[float, ...], ...]
         outputs = data["value"].get(check_id)
         if outputs == "not attempted":
             return None, "`backstepping_law` is not attempted"  # type: ignore[return-value]
+        if datas["virtual_control"].get("type") != "expression":
+            return False, "`virtual_control` is not a sympy expression, and z2 = x2 - alpha " \
+                          "needs it"
+        alpha = alpha_functions(datas["virtual_control"])
         pairs, why = read_pairs(outputs, "backstepping_law", states)
         if pairs is None:
             return False, why
         wrong = []
         for state, (u, rate) in zip(states, pairs):
-            gaps = [backstepping_rate_gap(state, u, rate, theta) for theta in thetas]
+            gaps = [backstepping_rate_gap(state, u, rate, theta, alpha) for theta in thetas]
             if all(abs(g) <= 1e-8 * (1 + size) for g, size in gaps):
                 continue
             depends = abs(gaps[0][0] - gaps[1][0]) > 1e-8 * (1 + gaps[0][1] + gaps[1][1])
             wrong.append((state, "a theta_tilde term remains (look at theta_hat_dot and the "
                                  "theta_hat_dot part of alpha')" if depends else
-                          "a term without theta remains (look at u: the z1 z2 cross term, "
-                          "-c2 z2, the r_dot and r_ddot parts of alpha')"))
+                          "a term without theta remains (look at your alpha first, then at "
+                          "u: the z1 z2 cross term, -c2 z2, the r_dot and r_ddot parts of "
+                          "alpha')"))
         if not wrong:
             return True, f"V' = -c1 z1^2 - c2 z2^2 at all {len(states)} states"
         state, what = wrong[0]

@@ -8,8 +8,6 @@ small references, never speeds the reference up and returns the derivative of
 
 from __future__ import annotations
 
-import functools
-import math
 from collections.abc import Callable
 from typing import Any
 
@@ -19,24 +17,8 @@ from adaptive_audit.exercises.catalog import rbf_unknown_function
 from adaptive_audit.exercises.declarations import Params
 from adaptive_audit.exercises.public.reading import read_pairs
 
-__all__ = ["rbf_run", "p6_escape", "GOVERNOR_STEP", "GOVERNOR_SMALL", "GOVERNOR_PASS",
+__all__ = ["GOVERNOR_STEP", "GOVERNOR_SMALL", "GOVERNOR_PASS",
            "governor_inputs", "governor_accept"]
-
-
-@functools.lru_cache(maxsize=32)
-def rbf_run(reference_amplitude: float, governor_radius: float | None) -> Any:
-    """The RBF loop of notebook 07 (cached: the checks ask twice)."""
-    from adaptive_audit.plants.approximation import GaussianNetwork, simulate_rbf_control
-
-    network = GaussianNetwork.on_domain((-2.0, 2.0), 15)
-    return simulate_rbf_control(rbf_unknown_function, network,
-                                reference_amplitude=reference_amplitude,
-                                governor_radius=governor_radius)
-
-
-def p6_escape(values: Params) -> float:
-    run = rbf_run(values["reference_amplitude"], None)
-    return math.inf if run.divergence_time is None else float(run.divergence_time)
 
 
 #: Problem 6's governor: the sampling step of the references [s], the small references

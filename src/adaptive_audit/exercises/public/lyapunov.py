@@ -1,8 +1,10 @@
 """Problems 1 and 2: the exact cancellation of Section 4 and the ultimate bound of Section 5.
 
-The references are the lesson's formulas: the certainty-equivalence control and the
-gradient laws (Problem 1, with ``V'`` computed by sympy to diagnose a wrong law) and
-Young's-inequality radius ``rho`` (Problem 2).
+Judged by properties, never by a reference answer: Problem 1's control must give the
+error equation ``e' = -k e + theta_tilde^T phi`` and each adaptation law must remove its
+``theta_tilde`` term from ``V'`` (sympy, for every ``theta``); Problem 2's ``radius`` must
+scale as a radius does (with ``Delta_bar``, and inversely with the rates ``k`` and
+``epsilon``).  The values are judged by the hidden checks.
 """
 
 from __future__ import annotations
@@ -11,25 +13,14 @@ from collections.abc import Callable
 from typing import Any
 
 from adaptive_audit.exercises.declarations import Params
+from adaptive_audit.exercises.public.forms import read_number
 from adaptive_audit.exercises.public.reading import parse_expression, symbols
 
-__all__ = ["p1_control", "p1_law", "p1_law_diagnosis", "lyapunov_rate", "p2_radius",
-           "p2_public_inputs"]
+__all__ = ["lyapunov_rate", "p1_error_equation", "p1_law_property", "p2_public_inputs",
+           "p2_radius_scaling"]
 
 
 # -- Problem 1: exact cancellation (Section 4) ----------------------------------------------
-
-
-def p1_control(_: Params) -> Any:
-    x, r, r_dot, k, t1h, t2h = symbols("x r r_dot k theta1_hat theta2_hat")
-    return r_dot - k * (x - r) - t1h * x - t2h * x**3
-
-
-def p1_law(index: int) -> Callable[[Params], Any]:
-    def expected(_: Params) -> Any:
-        x, r, gamma = symbols(f"x r gamma{index}")
-        return gamma * x ** (1 if index == 1 else 3) * (x - r)
-    return expected
 
 
 def lyapunov_rate(u: Any, law1: Any, law2: Any) -> Any:
@@ -48,34 +39,85 @@ def lyapunov_rate(u: Any, law1: Any, law2: Any) -> Any:
                                        - (t2 - t2h) * law2 / g2))
 
 
+def _involved(expression: Any) -> str:
+    names = sorted(s.name for s in expression.free_symbols)
+    return f"the part in {', '.join(names)}" if names else "a constant part"
 
-def p1_law_diagnosis(index: int) -> Callable[[dict[str, Any], Params], str | None]:
-    """What a wrong adaptation law leaves in V': a theta_tilde term, named."""
-    def diagnose(datas: dict[str, Any], _: Params) -> str | None:
+
+def p1_error_equation(datas: dict[str, Any], _: Params) -> tuple[bool, str]:
+    """With the student's ``u``, ``e' - (-k e + theta_tilde^T phi)`` vanishes for every
+    ``theta`` (``x' = theta1 x + theta2 x^3 + u``, ``e = x - r``, ``phi = [x, x^3]``)."""
+    import sympy
+
+    u = parse_expression(datas["u"])
+    x, r, r_dot, k, t1, t2, t1h, t2h = symbols(
+        "x r r_dot k theta1 theta2 theta1_hat theta2_hat")
+    e = x - r
+    rest = sympy.simplify(sympy.expand(
+        (t1 * x + t2 * x**3 + u - r_dot) - (-k * e + (t1 - t1h) * x + (t2 - t2h) * x**3)))
+    if rest == 0:
+        return True, "e' = -k e + theta_tilde^T phi with your u"
+    return False, f"with your u, e' - (-k e + theta_tilde^T phi) keeps {_involved(rest)}"
+
+
+def p1_law_property(index: int) -> Callable[[dict[str, Any], Params], tuple[bool, str]]:
+    """The ``theta_tilde_index`` terms of ``V'`` vanish with the student's law.
+
+    Along ``e' = -k e + theta_tilde^T phi`` (what the control is asked to give),
+    ``V' = -k e^2 + sum_i theta_tilde_i (phi_i e - theta_i_hat' / gamma_i)``; the check
+    asks that the ``index`` coefficient vanish identically.
+    """
+    def accept(datas: dict[str, Any], _: Params) -> tuple[bool, str]:
         import sympy
 
         law = parse_expression(datas[f"theta{index}_hat_dot"])
-        laws = [p1_law(1)({}), p1_law(2)({})]
-        laws[index - 1] = law
-        x, r, k = symbols("x r k")
-        rest = sympy.expand(lyapunov_rate(p1_control({}), *laws) + k * (x - r) ** 2)
-        if rest.has(sympy.Symbol(f"theta{index}")):
-            return f"with it, V' still holds a theta{index}_tilde term"
-        return None
-    return diagnose
-
+        x, r, gamma = symbols(f"x r gamma{index}")
+        regressor = x if index == 1 else x**3
+        rest = sympy.simplify(sympy.expand(regressor * (x - r) - law / gamma))
+        if rest == 0:
+            return True, f"V' keeps no theta{index}_tilde term"
+        return False, (f"with it, V' still holds a theta{index}_tilde term "
+                       f"({_involved(rest)} of its coefficient does not cancel)")
+    return accept
 
 
 # -- Problem 2: the ultimate bound (Section 5) -----------------------------------------------
 
 
-def p2_radius(values: Params) -> float:
-    from adaptive_audit.metrics import ultimate_bound_radius
-
-    return ultimate_bound_radius(values["delta_bar"], values["k"], values["epsilon"])
-
-
 def p2_public_inputs(values: Params) -> list[tuple[float, float, float]]:
-    """The problem's own values, and two with epsilon away from k."""
-    return [(values["delta_bar"], values["k"], values["epsilon"]), (0.1, 3.0, 1.0),
-            (0.4, 6.0, 9.0)]
+    """The problem's own values, then the same with ``Delta_bar`` doubled, and with
+    ``k`` and ``epsilon`` doubled together."""
+    d, k, e = values["delta_bar"], values["k"], values["epsilon"]
+    return [(d, k, e), (2 * d, k, e), (d, 2 * k, 2 * e)]
+
+
+def p2_radius_scaling(datas: dict[str, Any], values: Params) -> tuple[bool, str]:
+    """``radius`` is positive, proportional to ``Delta_bar`` and halves when the rates
+    ``k`` and ``epsilon`` double: ``Delta`` has the units of ``e`` per second, so a
+    radius in ``e`` is ``Delta_bar`` over a rate.  A dimension check: it holds no value."""
+    data = datas["radius"]
+    if data.get("type") != "function":
+        return False, "`radius` is not a function"
+    outputs = data["value"].get("radius_public")
+    if outputs == "not attempted":
+        return None, "`radius` is not attempted"  # type: ignore[return-value]
+    inputs = p2_public_inputs(values)
+    if not isinstance(outputs, list) or len(outputs) != len(inputs):
+        return False, "`radius` was not evaluated on every input"
+    got = []
+    for arguments, out in zip(inputs, outputs):
+        call = f"radius{tuple(round(a, 6) for a in arguments)}"
+        if out.get("status") != "ok":
+            return False, f"{call} raised {out.get('value')}"
+        number = read_number(out)
+        if number is None or not number > 0:
+            return False, f"{call} did not return a positive finite number"
+        got.append(number)
+    base, doubled, faster = got
+    if abs(doubled - 2 * base) > 1e-9 * base:
+        return False, "`radius` is not proportional to delta_bar (double the bound, double " \
+                      "the radius)"
+    if abs(faster - base / 2) > 1e-9 * base:
+        return False, "`radius` does not halve when k and epsilon double (Delta_bar is a " \
+                      "rate of e, so the radius is Delta_bar over a rate)"
+    return True, "`radius` scales as a radius should; its values are judged after submission"
