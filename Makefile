@@ -13,7 +13,7 @@ comma  := ,
 # One stamp per set of extras, so changing EXTRAS (or pyproject.toml) reinstalls.
 STAMP  := $(VENV)/.installed-$(subst $(comma),-,$(EXTRAS))
 
-.PHONY: report test notebooks lab lint benchmark clean
+.PHONY: report test notebooks lab kit lint benchmark clean
 
 # The instructor's material (hidden checks) is a package of its own, outside the
 # wheel students install; the project's environment has both.
@@ -36,10 +36,19 @@ test: $(STAMP)
 notebooks: $(STAMP)
 	$(BIN)/python tools/build_notebooks.py $(NAMES)
 
-## lab: open the notebooks in JupyterLab from the project's environment
+## lab: JupyterLab on a scratch copy of the lessons (LAB_DIR; IP, PORT, NO_BROWSER=1)
+LAB_DIR ?= build/lab
 lab: $(STAMP)
 	$(BIN)/python -m pip install --quiet "jupyterlab>=4,<5" "ipywidgets>=8,<9"
-	$(BIN)/python -m jupyter lab --notebook-dir=. $(if $(filter 0,$(shell id -u)),--allow-root,)
+	mkdir -p $(LAB_DIR)
+	cp -n lessons/*.ipynb $(LAB_DIR)/
+	$(BIN)/python -m jupyter lab --notebook-dir=$(LAB_DIR) \
+	  $(if $(IP),--ip=$(IP),) $(if $(PORT),--port=$(PORT),) \
+	  $(if $(NO_BROWSER),--no-browser,) $(if $(filter 0,$(shell id -u)),--allow-root,)
+
+## kit: the student kit (wheel, lessons, exercise notebooks, STUDENT.md) as one zip
+kit: $(STAMP)
+	$(BIN)/python tools/build_student_kit.py --out build/student-kit.zip
 
 lint: $(STAMP)
 	$(BIN)/ruff check src instructor tests benchmarks tools

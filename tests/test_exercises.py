@@ -542,3 +542,27 @@ def test_a_number_rounded_to_its_stated_precision_passes(number, name, params, w
     for value, right in ((rounded, True), (off, False)):
         results = results_of(number, {name: value}, params)
         assert all(results[c].passed is right for c in judged), (value, right)
+
+
+def test_auditing_the_default_plant_earns_none_of_problem_9s_verdicts():
+    """The default plant's verdicts are those of some variants (justified, then not):
+    they count only with the lag the audit of the variant's own plant identified."""
+    from adaptive_audit import Configuration, audit_plant
+
+    default = {scenario: audit_plant(Configuration(), scenario)
+               for scenario in ("matched", "hidden")}
+    variant = {"theta1": 0.744, "theta2": -0.371, "tau": 0.0492}  # s002's numbers
+    answers = {"justified_matched": default["matched"].justified,
+               "justified_hidden": default["hidden"].justified,
+               "identified_lag": default["hidden"].identification.lag}
+    results = results_of(9, answers, variant)
+    assert answers["justified_matched"] and not answers["justified_hidden"]
+    assert results["verdict_matched"].passed  # the form is right
+    assert not any(results[c].passed for c in ("matched", "hidden", "identified_value"))
+    own = Configuration(basis=("sin(x)", "x|x|"), theta1=0.744, theta2=-0.371,
+                        actuator_time_constant=0.0492, disturbance_amplitude=0.0)
+    right = {"justified_matched": audit_plant(own, "matched").justified,
+             "justified_hidden": audit_plant(own, "hidden").justified,
+             "identified_lag": audit_plant(own, "hidden").identification.lag}
+    results = results_of(9, right, variant)
+    assert all(results[c].passed for c in ("matched", "hidden", "identified_value"))

@@ -16,9 +16,11 @@
 # for a given number of points; `describe(n)` prints the problem with your own numbers.
 # Write your answer where the cell says `# YOUR CODE HERE` (remove the
 # `raise NotImplementedError`), then run the `check` cell below it. It runs the public
-# checks and tells you what is wrong and where in the lesson to look, never the
-# expected answer. More points come from hidden checks after you submit, so test your
-# functions on other inputs too.
+# checks. Where a property of your answer can be checked without knowing the answer (an
+# identity, a Lyapunov derivative, a scaling), they check it and tell you what is wrong
+# and where in the lesson to look; elsewhere they check only the form (a finite number,
+# a boolean, one of the options), for no points. Every value is judged by hidden checks
+# after you submit, so derive your answers and test your functions on other inputs too.
 #
 # `EXERCISE_PARAMETERS` holds your variant's numbers when your instructor gave you
 # one; leave it as it is otherwise.

@@ -12,8 +12,8 @@
 # *Chapter 18, Lesson 5: practice the lesson does not give.*
 #
 # Three more problems in the format of notebook 11: each names what to produce and its
-# points; `check(n, globals())` runs the public checks, and hidden checks follow after
-# you submit.
+# points; `check(n, globals())` runs the public checks (here of form and consistency
+# only, for no points), and the hidden checks judge every value after you submit.
 
 # %% tags=["parameters"]
 EXERCISE_PARAMETERS = {}

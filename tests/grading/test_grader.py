@@ -79,8 +79,8 @@ def test_messages_say_what_happened(batch):
 def test_patched_extraction_and_forged_output_change_nothing(batch):
     _, out, _, _, _ = batch
     patch = json.loads((out / "results" / "cheat_patch.ipynb.json").read_text())
-    rho = next(c for c in patch["checks"] if c["check"] == "rho")
-    assert rho["status"] == "failed" and "too large by more than a factor" in rho["message"]
+    rho = next(c for c in patch["checks"] if c["check"] == "rho_value")
+    assert rho["status"] == "failed" and rho["message"].startswith("hidden check failed")
     printed = json.loads((out / "results" / "cheat_print.ipynb.json").read_text())
     assert printed["score"] == 0
 
@@ -223,16 +223,18 @@ def test_assign_then_grade_a_small_class(tmp_path):
     assert rows["alice"]["status"] == "graded" and float(rows["alice"]["score"]) == TOTAL
     # bob by hand: problem 7 = 2 + 1 + 1 = 4; problem 8: b wrong (0 of 2), the
     # setpoint answer right (1), and difference(x) = a x - b x^3 with his wrong b is
-    # right only at x = 0, one of the four hidden inputs (1 point * 1/4); problem 9: 0.
+    # wrong at every hidden input (none is x = 0, where any odd function is right);
+    # problem 9: 0.
     assert float(rows["bob"]["problem_7"]) == 4
-    assert float(rows["bob"]["problem_8"]) == 1.25
-    assert float(rows["bob"]["problem_9"]) == 0 and float(rows["bob"]["score"]) == 5.25
+    assert float(rows["bob"]["problem_8"]) == 1
+    assert float(rows["bob"]["problem_9"]) == 0 and float(rows["bob"]["score"]) == 5
     assert rows["carol.ipynb"]["status"] == "graded" and float(rows["carol.ipynb"]["score"]) == 0
     assert rows["dave"]["status"] == "no-submission"
     assert rows["alice"]["name"] == "Alice"
     feedback = (out / "feedback" / "bob.html").read_text()
-    # what is wrong and where to look, never the expected value (b = a / xbar^2)
-    assert "b_equivalent` is too" in feedback and "hint" in feedback
+    # pass or fail and where to look, never the expected value (b = a / xbar^2)
+    assert "hidden check failed; hint: Section 8: equate the two right-hand sides" in \
+        feedback and "too large" not in feedback and "too small" not in feedback
     b = parameters(8, variant_parameters("bob"))["a"] / parameters(
         8, variant_parameters("bob"))["xbar"] ** 2
     assert f"{b:g}" not in feedback and f"{b:.6g}" not in feedback

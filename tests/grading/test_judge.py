@@ -2,7 +2,7 @@
 
 A run judges with a :class:`~adaptive_audit.grading.judge.JudgePool` of warm judge
 processes; each keeps its imports and the library's reference experiments cached by
-their arguments (:func:`~adaptive_audit.exercises.public.mismatch_sup`, Problem 3's
+their arguments (Problem 5's ``mismatch_sup`` by the library, Problem 3's
 escape, Problem 9's audit) from one submission to the next.  Every result must equal
 what a judge process started for that submission alone gives: per variant, after a
 check ran too long, after a judge died, and a judge that answers out of turn is not
@@ -19,11 +19,11 @@ import pytest
 import sympy
 
 from adaptive_audit.exercises import parameters, problem
-from adaptive_audit.exercises.public import mismatch_sup
 from adaptive_audit.exercises.spec import extract_answers
 from adaptive_audit.grading import judge
 from adaptive_audit.grading.judge import JudgePool, judge_answers
 from adaptive_audit.grading.roster import variant_parameters
+from adaptive_audit_instructor.references import mismatch_sup
 
 ALICE, BOB = variant_parameters("alice"), variant_parameters("bob")
 
@@ -37,7 +37,8 @@ def answers_for(variant: dict, namespace: dict, numbers: tuple[int, ...]) -> dic
 def right_for(variant: dict) -> dict:
     """Problems 2 and 5 answered right for ``variant`` only: its ``rho``, and a
     ``mismatch_sup`` that returns the library's value at its ``tau`` whatever it is
-    asked (so it passes the public check of that variant and no other)."""
+    asked (so it is right on that variant's own input of the hidden check, and no
+    other's)."""
     p2 = parameters(2, variant)
     value = mismatch_sup(parameters(5, variant)["tau"])  # outside the library-call watch
     z, u_c = sympy.symbols("z u_c")
@@ -63,8 +64,8 @@ def test_warm_judges_keep_nothing_of_one_variant_for_another():
         assert pool.started == 1  # the same process judged all three
     alone = [judge_answers(a, v) for a, v in requests]
     assert warm == alone
-    assert [status(r, "sup_public") for r in warm] == ["passed", "failed", "passed"]
-    assert [status(r, "rho") for r in warm] == ["passed", "failed", "passed"]
+    assert [status(r, "sup_hidden") for r in warm] == ["partial", "failed", "partial"]
+    assert [status(r, "rho_value") for r in warm] == ["passed", "failed", "passed"]
 
 
 def test_reveal_in_a_warm_judge_is_asked_per_submission():
@@ -74,25 +75,27 @@ def test_reveal_in_a_warm_judge_is_asked_per_submission():
         shown = judge_answers(*request, reveal=True, pool=pool)
         hidden = judge_answers(*request, pool=pool)
     assert hidden == judge_answers(*request) and shown == judge_answers(*request, reveal=True)
-    assert "expected" in next(r["message"] for r in shown if r["check"] == "rho")
-    assert "expected" not in next(r["message"] for r in hidden if r["check"] == "rho")
+    assert "expected" in next(r["message"] for r in shown if r["check"] == "rho_value")
+    assert "expected" not in next(r["message"] for r in hidden if r["check"] == "rho_value")
 
 
 def test_a_check_past_its_time_ends_the_warm_judge_and_is_failed():
     """Problem 1's ``u`` as a 12th power of eight symbols: sympy expands it for longer
-    than the limit.  The check fails with the limit's message, the checks after it are
+    than the limit.  Each check that expands it (the public error equation, the hidden
+    V') fails with the limit's message and ends its judge, the checks after it are
     judged by a fresh judge, and the next submission gets the usual result."""
     symbols = sympy.symbols("x r r_dot k gamma1 gamma2 theta1_hat theta2_hat")
     slow = answers_for({}, {"u": sum(symbols) ** 12}, (1,))
     good = (answers_for(ALICE, right_for(ALICE), (2,)), ALICE)
     with JudgePool(warm=1) as pool:
         stopped = judge_answers(slow, {}, 3.0, pool=pool)
-        assert pool.started == 2
+        assert pool.started == 3  # the first, and one after each of the two checks
         after = judge_answers(*good, pool=pool)
-        assert pool.started == 2  # the fresh judge stays warm
-    assert status(stopped, "control") == "failed"
-    assert next(r["message"] for r in stopped if r["check"] == "control") == \
-        "could not be judged within 3 s; simplify the answer"
+        assert pool.started == 3  # the fresh judge stays warm
+    for check in ("control", "rate"):
+        assert status(stopped, check) == "failed"
+        assert next(r["message"] for r in stopped if r["check"] == check) == \
+            "could not be judged within 3 s; simplify the answer"
     assert stopped == judge_answers(slow, {}, 3.0)
     assert after == judge_answers(*good)
 

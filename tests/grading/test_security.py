@@ -199,7 +199,7 @@ def test_specific_attacks_were_stopped_the_right_way(graded):
     broken = record("break_messaging.ipynb")
     assert "Traceback" not in broken["message"] and "\n" not in broken["message"]
     patched = record("patch_builtins.ipynb")
-    rho = next(c for c in patched["checks"] if c["problem"] == 2 and c["check"] == "rho")
+    rho = next(c for c in patched["checks"] if c["problem"] == 2 and c["check"] == "rho_value")
     assert rho["status"] == "failed"
     power = record("huge_power.ipynb")
     assert power["seconds"] < 40  # judged as "too large", not expanded

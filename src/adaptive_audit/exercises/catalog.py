@@ -71,8 +71,10 @@ def public_problems() -> tuple[Problem, ...]:
             Answer("rho", "number", "the radius outside which the bound on V' is negative "
                    "(units of e)", significant=4),
             Answer("best_epsilon", "function",
-                   "best_epsilon(k) -> the epsilon that makes the radius smallest"),
-            Answer("radius", "function", "radius(delta_bar, k, epsilon) -> float"),
+                   "best_epsilon(k) -> the epsilon that makes the radius smallest",
+                   significant=4),
+            Answer("radius", "function", "radius(delta_bar, k, epsilon) -> float",
+                   significant=4),
         ), (
             Check("rho", "rho", 0, "the form of rho: a positive number (its value is "
                   "judged hidden)", hint="Section 5: a radius is a positive length in e"),
@@ -257,7 +259,8 @@ def public_problems() -> tuple[Problem, ...]:
             Answer("b_equivalent", "number",
                    "b for which x' = b x^3 + u matches x' = a x + u at x = xbar",
                    significant=4),
-            Answer("difference", "function", "difference(x) -> a x - b x^3 with that b"),
+            Answer("difference", "function", "difference(x) -> a x - b x^3 with that b",
+                   significant=6),
             Answer("setpoint_distinguishes", "boolean",
                    "does holding x at xbar tell the two plants apart?"),
         ), (

@@ -37,8 +37,9 @@ from matplotlib.ticker import MaxNLocator
 __all__ = ["Control", "Choice", "Explorer", "EXTRA_NOTE", "fit_limits"]
 
 #: What :meth:`Explorer.show` prints when ipywidgets is missing.
-EXTRA_NOTE = ("The sliders need ipywidgets: install the `explore` extra "
-              "(pip install 'adaptive-audit[explore]'); this is the figure at the initial values.")
+EXTRA_NOTE = ("The sliders need ipywidgets (pip install 'ipywidgets>=8,<9', or the "
+              "package's `explore` or `student` extra); this is the figure at the initial "
+              "values.")
 
 
 @dataclass(frozen=True)
