@@ -110,8 +110,8 @@ def test_problem_4_xi_by_root_finding():
     # the public check holds xi to the mean-value identity itself, without storing it
     assert not near["xi_between"].passed and not near["xi"].passed
     # a pass or a fail, no direction to follow
-    assert "too" not in near["xi_between"].message and "identity does not hold" in \
-        near["xi_between"].message
+    assert "too large" not in near["xi_between"].message and "too small" not in \
+        near["xi_between"].message and "does not hold" in near["xi_between"].message
     rounded = results_of(4, {**answers, "xi_value": float(f"{xi:.4g}")})
     assert rounded["xi_between"].passed and rounded["xi"].passed
 
@@ -288,13 +288,18 @@ def test_functions_earn_partial_credit():
     def radius(delta_bar, k, epsilon):
         return delta_bar / k
 
-    results = results_of(2, {"rho": 0.05, "best_epsilon": lambda k: k, "radius": radius})
+    def half(delta_bar, k, epsilon):  # right only where epsilon < k
+        right = delta_bar / math.sqrt(2 * epsilon * (k - epsilon / 2))
+        return right if epsilon < k else 2 * right
+
+    results = results_of(2, {"rho": 0.05, "best_epsilon": lambda k: k, "radius": half})
     hidden = results["radius_hidden"]
-    # right where epsilon = k: the problem's own (eps = k = 4) and (1, 10, 10), 2 of 6
-    # inputs: 3 points * 2/6
-    assert hidden.status == "partial" and hidden.awarded == pytest.approx(1.0, abs=1e-6)
+    # the hidden inputs besides the problem's own: (0.3, 5, 2), (0.1, 2, 3.9), (1, 10, 7),
+    # (0.1, 3, 1), (0.4, 6, 9); epsilon < k at 3 of the 5, so 3 points * 3/5
+    assert hidden.status == "partial" and hidden.awarded == pytest.approx(1.8, abs=1e-6)
     assert hidden.message.startswith("hidden check partly passed")
     assert "(0.3" not in hidden.message
+    results = results_of(2, {"rho": 0.05, "best_epsilon": lambda k: k, "radius": radius})
     # Delta_bar / k has the units of a radius: the public dimension check cannot tell
     assert results["radius_public"].passed and results["radius_public"].points == 0
 
@@ -304,6 +309,18 @@ def test_a_trivial_answer_earns_no_share_of_partial_credit():
     assert never["escape_hidden"].awarded == 0  # right only where the loop never escapes
     zero = results_of(8, {"b_equivalent": 4.0, "difference": lambda x: 0.0 * x})
     assert zero["difference"].awarded == 0
+    # a value hard-coded for the problem's own numbers is right only there: no share
+    from adaptive_audit_instructor.references import mismatch_sup, p3_escape
+
+    own = p3_escape(parameters(3))
+    assert results_of(3, {"naive_escape_time": lambda t, x: own})["escape_hidden"].awarded == 0
+    sup = mismatch_sup(parameters(5)["tau"])
+    assert results_of(5, {"mismatch_sup": lambda tau: sup})["sup_hidden"].awarded == 0
+    rho = 0.2 / math.sqrt(2 * 4.0 * (4.0 - 2.0))
+    constant = results_of(2, {"radius": lambda d, k, e: rho})["radius_hidden"]
+    assert constant.awarded == 0 and not constant.passed
+    # and Delta_bar / k, right only where epsilon = k (the problem's own numbers)
+    assert results_of(2, {"radius": lambda d, k, e: d / k})["radius_hidden"].awarded == 0
 
 
 def test_natural_python_numpy_and_sympy_forms_are_accepted():

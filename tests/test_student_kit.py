@@ -81,7 +81,17 @@ def _texts(folder: Path) -> dict[str, str]:
     return texts
 
 
+#: Package data of random numbers (the truth screen's plants), screened only for values
+#: to 6 significant figures: at 4, some of its thousands of numbers match by chance.
+DATA = re.compile(r"\.json$")
+
+
+def _digits(text: str) -> int:
+    return len(re.sub(r"\D", "", text.lstrip("-0.").split("e")[0]))
+
+
 def _numbers(value) -> set[str]:
+    """A value to 4 and to 6 significant figures (the renderings that name it)."""
     if isinstance(value, (bool, np.bool_, str)) or value is None:
         return set()
     if isinstance(value, (list, tuple, np.ndarray)):
@@ -89,11 +99,14 @@ def _numbers(value) -> set[str]:
     number = float(value)
     if not math.isfinite(number) or number.is_integer():
         return set()
-    return {f"{number:.4g}", f"{number:.6g}"}
+    return {text for text in (f"{number:.4g}", f"{number:.6g}") if _digits(text) >= 4}
 
 
 def _screened() -> list[tuple[str, str]]:
-    """(what, text) for every hidden expected value on the variants, and every formula."""
+    """(what, text) for every hidden expected value on the variants, and every formula.
+
+    A value that is one of the check's own inputs or the variant's parameters (the
+    best weight is the gain it is asked at) is given to the student, not screened."""
     from adaptive_audit_instructor import references
 
     found = []
@@ -101,11 +114,16 @@ def _screened() -> list[tuple[str, str]]:
         for item in problems():
             values = parameters(item.number, variant_parameters(variant))
             for check in item.checks:
-                if check.hidden and check.expected is not None:
-                    for text in _numbers(check.expected(values)):
-                        if len(text.lstrip("-0.")) >= 4:
-                            found.append((f"Problem {item.number} {check.id} ({variant})",
-                                          text))
+                if not check.hidden or check.expected is None:
+                    continue
+                given = set(values.values()) | {float(a) for arguments in (
+                    check.inputs(values) if check.inputs else ()) for a in arguments}
+                wants = check.expected(values)
+                for want in (wants if isinstance(wants, list) else [wants]):
+                    if isinstance(want, float) and want in given:
+                        continue
+                    for text in _numbers(want):
+                        found.append((f"Problem {item.number} {check.id} ({variant})", text))
     formulas = [references.p1_control({}), references.p1_law(1)({}),
                 references.p1_law(2)({}), references.p3_alpha(),
                 references.p4_multiplier(), references.p5_mismatch()]
@@ -135,7 +153,8 @@ def test_no_expected_value_or_reference_formula_is_in_the_kit(kit):
     texts = _texts(folder)
     leaks = sorted({f"{what}: {value!r} in {where}" for what, value in _screened()
                     for where, text in texts.items()
-                    if re.search(r"(?<![\w.])" + re.escape(value) + r"(?![\w])", text)})
+                    if (not DATA.search(where) or _digits(value) >= 6)
+                    and re.search(r"(?<![\w.])" + re.escape(value) + r"(?![\w])", text)})
     assert not leaks, "\n".join(leaks[:30])
 
 

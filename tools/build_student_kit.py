@@ -83,9 +83,14 @@ instructor asks. The grader runs them from the top in a fresh kernel, so make su
 def build_wheel(into: Path) -> Path:
     """``pip wheel`` of a copy of the checkout (setuptools writes into the tree it builds)."""
     source = into / "source"
-    shutil.copytree(ROOT, source, ignore=shutil.ignore_patterns(
-        ".git", ".venv", "build", "dist", "*.egg-info", "__pycache__", ".*_cache",
-        ".hypothesis", "report"))
+    anywhere = shutil.ignore_patterns("*.egg-info", "__pycache__", ".*_cache", ".hypothesis")
+
+    def ignore(folder: str, names: list[str]) -> set[str]:
+        skipped = set(anywhere(folder, names))
+        if Path(folder) == ROOT:  # the checkout's own outputs, not the package's folders
+            skipped |= {".git", ".venv", "build", "dist", "report"} & set(names)
+        return skipped
+    shutil.copytree(ROOT, source, ignore=ignore)
     built = subprocess.run([sys.executable, "-m", "pip", "wheel", "--quiet", "--no-deps",
                             "-w", str(into / "dist"), str(source)], capture_output=True,
                            text=True, timeout=900)

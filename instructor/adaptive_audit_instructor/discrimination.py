@@ -87,6 +87,19 @@ def _wrong_only(mutants: dict[str, float], right: float) -> dict[str, float]:
     return {label: v for label, v in mutants.items() if abs(v - right) > 1e-6 * abs(right)}
 
 
+def _library_radius(delta_bar: float, k: float, epsilon: float) -> float:
+    """A student's ``radius`` that calls the library (a call the watch sees)."""
+    from adaptive_audit.metrics import ultimate_bound_radius
+
+    return ultimate_bound_radius(delta_bar, k, epsilon)
+
+
+def _library_epsilon(k: float) -> float:
+    from adaptive_audit.metrics import optimal_young_epsilon
+
+    return optimal_young_epsilon(k)
+
+
 def _p2_reference(values: Params) -> dict[str, Any]:
     return {"rho": p2_radius(values), "best_epsilon": lambda k: k,
             "radius": lambda d, k, e: d / math.sqrt(2 * e * (k - e / 2))}
@@ -108,7 +121,8 @@ def _p2_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
         "best_epsilon": {"mutants": {"2 k": lambda k_: 2 * k_, "zero": lambda k_: 0.0,
                                      "a string": lambda k_: "k"},
                          "alternatives": {"float(k)": lambda k_: float(k_)}},
-        "best_epsilon_hidden": {"mutants": {"the problem's epsilon": lambda k_: e,
+        "best_epsilon_hidden": {"mutants": {"a library call": _library_epsilon,
+                                            "the problem's epsilon": lambda k_: e,
                                             "k / 2": lambda k_: k_ / 2,
                                             "3 k / 2": lambda k_: 1.5 * k_},
                          "alternatives": {"float(k)": lambda k_: float(k_),
@@ -123,7 +137,8 @@ def _p2_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
             "alternatives": {"numpy": lambda d_, k_, e_: np.float64(d_) / np.sqrt(
                 2 * e_ * (k_ - e_ / 2))}},
         "radius_hidden": {
-            "mutants": {"Delta_bar / k": lambda d_, k_, e_: d_ / k_,
+            "mutants": {"a library call": _library_radius,
+                        "Delta_bar / k": lambda d_, k_, e_: d_ / k_,
                         "problem's numbers": lambda d_, k_, e_: right,
                         "missing factor 2": lambda d_, k_, e_: d_ / math.sqrt(e_ * (k_ - e_ / 2))},
             "alternatives": {"numpy": lambda d_, k_, e_: np.float64(d_) / np.sqrt(
@@ -275,12 +290,14 @@ def _p6_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
                              "alternatives": {"numpy False": np.False_}},
         "escape": {"mutants": {"never": math.inf, "negative": -p6_escape(values),
                                "a string": "12.5 s"},
-                   "alternatives": {"rounded": round(p6_escape(values), 2)}},
+                   "alternatives": {"rounded to the millisecond": round(p6_escape(values), 3)}},
         "escape_value": {"mutants": {"the lesson's amplitude": p6_escape(
                              {"reference_amplitude": 3.0}) + 0.0
                              if abs(values["reference_amplitude"] - 3.0) > 0.05 else 99.0,
-                             "off by 0.1 s": p6_escape(values) + 0.1},
-                         "alternatives": {"rounded": round(p6_escape(values), 2)}},
+                             "off by 0.1 s": p6_escape(values) + 0.1,
+                             "the solver's blow-up time, 5 ms late":
+                                 p6_escape(values) + 0.005},
+                         "alternatives": {"rounded to the millisecond": round(p6_escape(values), 3)}},
         "governor_public": {
             "mutants": {"no governor": _student("governor_none"),
                         "a clip at the set's edge": _student("governor_clip_at_edge"),

@@ -32,7 +32,7 @@ def _p1_rate(datas: dict[str, Any], values: Params) -> tuple[bool, str]:
 
 
 #: Problem 2's hidden inputs (delta_bar, k, epsilon) and gains.
-P2_HIDDEN_RADII = ((0.3, 5.0, 2.0), (0.1, 2.0, 3.9), (1.0, 10.0, 10.0), (0.1, 3.0, 1.0),
+P2_HIDDEN_RADII = ((0.3, 5.0, 2.0), (0.1, 2.0, 3.9), (1.0, 10.0, 7.0), (0.1, 3.0, 1.0),
                    (0.4, 6.0, 9.0))
 P2_HIDDEN_GAINS = (2.5, 7.0, 11.0)
 
@@ -63,9 +63,16 @@ def _p3_escape_inputs(values: Params) -> list[tuple[float, float]]:
     return [(values["theta"], values["x1_0"]), *P3_HIDDEN_ESCAPES]
 
 
+def _own(*indices: int) -> Any:
+    """The inputs that are the problem's own numbers: a hard-coded value (or one
+    computed outside the function) is right there, so they earn no share alone."""
+    return lambda values: indices
+
+
 def _p3_never(values: Params) -> tuple[int, ...]:
-    return tuple(i for i, (t, x) in enumerate(_p3_escape_inputs(values))
-                 if ref.p3_escape({"theta": t, "x1_0": x}) == float("inf"))
+    """The problem's own input, and those where the loop never escapes."""
+    return (0, *(i for i, (t, x) in enumerate(_p3_escape_inputs(values))
+                 if ref.p3_escape({"theta": t, "x1_0": x}) == float("inf")))
 
 
 #: Problem 5's hidden time constants [s]: outside the variants' range (0.03, 0.3) too.
@@ -83,9 +90,28 @@ def _p8_points(values: Params) -> list[tuple[float]]:
     return [(x,) for x in (*P8_HIDDEN_POINTS, 1.7 * values["xbar"])]
 
 
-def _p8_difference(values: Params) -> list[float]:
+def _p8_difference(datas: dict[str, Any], values: Params) -> tuple[bool, str]:
+    """``difference(x) = a x - b x^3`` at the hidden points for one b that is the right
+    one to ``b_equivalent``'s stated precision (so a b rounded to it passes)."""
+    data = datas["difference"]
+    if data.get("type") != "function":
+        return False, "`difference` is not a function"
+    outputs = data["value"].get("difference")
+    if outputs == "not attempted":
+        return None, "`difference` is not attempted"  # type: ignore[return-value]
+    points = [x for (x,) in _p8_points(values)]
+    if not isinstance(outputs, list) or len(outputs) != len(points):
+        return False, "`difference` was not evaluated on every input"
     a, b = values["a"], values["a"] / values["xbar"] ** 2
-    return [a * x - b * x**3 for (x,) in _p8_points(values)]
+    implied = []
+    for x, out in zip(points, outputs):
+        got = key.read_number(out) if out.get("status") == "ok" else None
+        if got is None:
+            return False, "`difference` did not return a finite number"
+        implied.append((a * x - got) / x**3)
+    one_b = max(implied) - min(implied) <= 1e-9 * abs(b)
+    return one_b and all(abs(i - b) <= 5e-4 * abs(b) for i in implied), \
+        "difference() at other x"
 
 
 def _p9(values: Params, scenario: str) -> Any:
@@ -121,12 +147,12 @@ HIDDEN_CHECKS: dict[int, tuple[Check, ...]] = {
               hint="Section 5: set the Young bound on V' (Problem 1's V' plus e Delta) to "
                    "zero and solve for |e|"),
         Check("radius_hidden", "radius", 3, "radius() on the problem's values and others",
-              hidden=True, inputs=_p2_radius_inputs,
+              hidden=True, inputs=_p2_radius_inputs, trivial=_own(0),
               expected=lambda v: [ref.p2_radius({"delta_bar": d, "k": k, "epsilon": e})
                                   for d, k, e in _p2_radius_inputs(v)],
               hint="use the function's arguments, not the problem's numbers"),
         Check("best_epsilon_hidden", "best_epsilon", 2, "best_epsilon() at the problem's "
-              "gain and others", hidden=True, inputs=_p2_gain_inputs,
+              "gain and others", hidden=True, inputs=_p2_gain_inputs, trivial=_own(0, 1),
               expected=lambda v: [k for (k,) in _p2_gain_inputs(v)], rel=1e-9, abs=1e-12,
               hint="Section 5: the radius is smallest where its denominator is largest; "
                    "maximise it over epsilon")),
@@ -153,6 +179,7 @@ HIDDEN_CHECKS: dict[int, tuple[Check, ...]] = {
     5: (Check("sup_hidden", "mismatch_sup", 4, "mismatch_sup at the problem's tau and "
               "others", hidden=True,
               inputs=lambda v: [(v["tau"],), *((t,) for t in P5_HIDDEN_TAUS)],
+              trivial=_own(0),
               expected=lambda v: [ref.mismatch_sup(t) for t in (v["tau"], *P5_HIDDEN_TAUS)],
               hint="Section 11: use the argument tau; the four states x, theta1_hat, "
                    "theta2_hat, z; u_c from the certainty-equivalence law; the samples "
@@ -184,7 +211,7 @@ HIDDEN_CHECKS: dict[int, tuple[Check, ...]] = {
               expected=lambda v: v["a"] / v["xbar"] ** 2,
               hint="Section 8: equate the two right-hand sides at x = xbar"),
         Check("difference", "difference", 1, "difference() at other x", hidden=True,
-              inputs=_p8_points, expected=_p8_difference, rel=1e-9, abs=1e-12,
+              inputs=_p8_points, accept=_p8_difference,
               hint="Section 8: the difference as the statement defines it, with the b "
                    "that equates the vector fields"),
         Check("setpoint_value", "setpoint_distinguishes", 1, "regulation at one point",
@@ -208,11 +235,13 @@ HIDDEN_CHECKS: dict[int, tuple[Check, ...]] = {
         Check("matched", "justified_matched", 1, "the verdict without the actuator",
               hidden=True, accept=_p9_verdict("matched"),
               uses=("justified_matched", "identified_lag"),
-              hint="audit_plant(Configuration(basis=..., ...), 'matched').justified, for "
-                   "your variant's plant"),
+              hint="audit_plant(Configuration(basis=..., ...), 'matched').justified for "
+                   "your variant's plant; a verdict counts only with the lag the same "
+                   "audit identified (identified_lag), so check that one too"),
         Check("hidden", "justified_hidden", 1, "the verdict with the actuator", hidden=True,
               accept=_p9_verdict("hidden"), uses=("justified_hidden", "identified_lag"),
-              hint="the same audit for the 'hidden' plant, with your variant's tau")),
+              hint="the same audit for the 'hidden' plant, with your variant's tau; it "
+                   "counts only with the lag that audit identified (identified_lag)")),
 }
 
 
@@ -269,12 +298,16 @@ def _hidden_variants(number: int, values: Params) -> dict[str, dict[str, dict[st
         return {"difference": {"mutants": {"b = a / xbar": lambda x: a * x - a / xbar * x**3,
                                            "sign": lambda x: a / xbar**2 * x**3 - a * x,
                                            "zero": lambda x: 0.0 * x,
+                                           "b off by 0.2 %":
+                                               lambda x: a * x - 1.002 * a / xbar**2 * x**3,
                                            "the lesson's a = 1, b = 4":
                                                (lambda x: x - 4.0 * x**3)
                                                if abs(a - 1) + abs(a / xbar**2 - 4) > 1e-6
                                                else (lambda x: x - 2.0 * x**3)},
                                "alternatives": {"numpy": lambda x: np.polyval(
-                                   [-a / xbar**2, 0, a, 0], x)}}}
+                                   [-a / xbar**2, 0, a, 0], x),
+                                   "with b rounded to 4 significant figures":
+                                       lambda x: a * x - float(f"{a / xbar**2:.4g}") * x**3}}}
     if number == 9:
         audits = discrimination._p9_reference(values)
         return {"matched": {"mutants": {"flipped": not audits["justified_matched"]},

@@ -71,10 +71,10 @@ def public_problems() -> tuple[Problem, ...]:
             Answer("rho", "number", "the radius outside which the bound on V' is negative "
                    "(units of e)", significant=4),
             Answer("best_epsilon", "function",
-                   "best_epsilon(k) -> the epsilon that makes the radius smallest",
-                   significant=4),
-            Answer("radius", "function", "radius(delta_bar, k, epsilon) -> float",
-                   significant=4),
+                   "best_epsilon(k) -> the epsilon that makes the radius smallest, your own "
+                   "code", significant=4, implement=True),
+            Answer("radius", "function", "radius(delta_bar, k, epsilon) -> float, your own "
+                   "code", significant=4, implement=True),
         ), (
             Check("rho", "rho", 0, "the form of rho: a positive number (its value is "
                   "judged hidden)", hint="Section 5: a radius is a positive length in e"),
@@ -91,7 +91,9 @@ def public_problems() -> tuple[Problem, ...]:
             "0 < epsilon < 2 k, bounds V'. With Delta_bar = {delta_bar}, k = {k} and "
             "epsilon = {epsilon}: compute the radius rho outside which that bound on V' is "
             "negative; write best_epsilon(k), the epsilon that makes the radius smallest; "
-            "and write radius(delta_bar, k, epsilon) for any such values."),
+            "and write radius(delta_bar, k, epsilon) for any such values. Write the two "
+            "functions yourself (numpy): a result computed by calling adaptive_audit earns "
+            "nothing."),
             constraint=_p2_sound),
         Problem(3, "Unmatched uncertainty", "Sections 6 and 18",
                 {"theta": 1.0, "x1_0": 1.5}, {"theta": (0.8, 1.4), "x1_0": (1.4, 2.0)}, (
@@ -163,7 +165,8 @@ def public_problems() -> tuple[Problem, ...]:
         ), (
             Check("multiplier", "multiplier", 2, "the mean-value multiplier m(x, xi)",
                   hint="Section 7: differentiate f(x, theta) in theta and evaluate at xi"),
-            Check("xi_between", "xi_value", 1, "your xi satisfies the mean-value identity",
+            Check("xi_between", "xi_value", 1, "your xi satisfies the mean-value identity "
+                  "with your multiplier", uses=("xi_value", "multiplier"),
                   hint="Section 7: solve f(x, theta) - f(x, theta_hat) = m(x, xi) "
                        "(theta - theta_hat) for xi"),
         ), hidden_points={"xi_value": 2}, statement=(
@@ -199,7 +202,7 @@ def public_problems() -> tuple[Problem, ...]:
             Answer("sufficient", "boolean",
                    "is a small validation error on |x| <= 2 sufficient for stability?"),
             Answer("escape_time", "number", "when the RBF loop leaves |x| < 20",
-                   within=0.02, unit="s"),
+                   within=0.002, unit="s"),
             Answer("governor", "function",
                    "governor(r, r_dot) -> (r_g, r_g_dot): the governed reference and its "
                    "time derivative, your own code", implement=True),

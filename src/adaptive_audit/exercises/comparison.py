@@ -15,7 +15,12 @@ import re
 from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
 
-from adaptive_audit.exercises.expressions import parse_srepr, parse_term, same_expression
+from adaptive_audit.exercises.expressions import (
+    parse_srepr,
+    parse_term,
+    same_expression,
+    same_term,
+)
 
 if TYPE_CHECKING:
     from adaptive_audit.exercises.declarations import Answer, Check
@@ -114,7 +119,7 @@ def _set(answer: Answer, items: list[str], want: Any) -> tuple[bool, str]:
         except ValueError:
             unknown.append(item)
             continue
-        hit = next((i for i, w in enumerate(wanted) if same_expression(term, w)), None)
+        hit = next((i for i, w in enumerate(wanted) if same_term(term, w)), None)
         if hit is None:
             wrong.append(item)
         elif hit in matched:

@@ -137,3 +137,16 @@ def same_expression(a: Any, b: Any) -> bool:
         if not abs(value) <= 1e-9 * (1 + scale):
             return False
     return True
+
+
+def same_term(a: Any, b: Any) -> bool:
+    """Whether two basis terms span the same regressor: equal up to a nonzero constant
+    factor (``-sin(x)`` and ``sin(x)``; its coefficient absorbs the factor)."""
+    import sympy
+
+    if same_expression(a, b):
+        return True
+    if b == 0 or a == 0:
+        return False
+    ratio = sympy.simplify(a / b)
+    return bool(ratio.is_number and ratio != 0 and ratio.is_finite)

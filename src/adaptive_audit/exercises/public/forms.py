@@ -16,7 +16,7 @@ from typing import Any
 
 from adaptive_audit.exercises.comparison import ACCEPTED, described_kind, normalize_choice
 from adaptive_audit.exercises.declarations import Params
-from adaptive_audit.exercises.expressions import parse_term, same_expression
+from adaptive_audit.exercises.expressions import parse_term, same_term
 
 __all__ = ["JUDGED_LATER", "number_form", "boolean_form", "choice_form", "set_form",
            "array_form", "function_form", "read_number"]
@@ -87,7 +87,8 @@ def choice_form(number: int, name: str) -> Accept:
 
 def set_form(name: str) -> Accept:
     """Strings that each read as a function of ``x``, no term listed twice (compared as
-    expressions, so ``x|x|`` and ``x*abs(x)`` are the same term)."""
+    expressions up to a constant factor, so ``x|x|``, ``x*abs(x)`` and ``2 x|x|`` are
+    the same term)."""
     def accept(datas: dict[str, Any], _: Params) -> tuple[bool, str]:
         data = datas[name]
         if data.get("type") not in ("sequence", "string"):
@@ -107,7 +108,7 @@ def set_form(name: str) -> Accept:
                            "x*abs(x))")
         for i, first in enumerate(terms):
             for later in terms[i + 1:]:
-                if same_expression(first, later):
+                if same_term(first, later):
                     return False, f"`{name}` lists a term twice (in two spellings or one)"
         return True, f"`{name}` reads as {len(terms)} distinct function(s) of x; " \
                      f"{JUDGED_LATER}"

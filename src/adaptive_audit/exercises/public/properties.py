@@ -2,7 +2,7 @@
 
 Problem 4's multiplier is judged as the derivative it is (central differences of
 ``f(x, theta) = exp(theta x)`` in ``theta``) and its point ``xi`` by the mean-value
-identity; Problem 5's mismatch by the plant it must rebuild; Problem 8's ``difference``
+identity with that multiplier; Problem 5's mismatch by the plant it must rebuild; Problem 8's ``difference``
 by its agreement with the student's own ``b_equivalent``.  Every value is judged by the
 hidden checks.
 """
@@ -51,13 +51,16 @@ def p4_derivative(datas: dict[str, Any], _: Params) -> tuple[bool, str]:
 
 
 def p4_identity(datas: dict[str, Any], values: Params) -> tuple[bool, str]:
-    """The mean-value identity holds at a point within the student's ``xi`` rounded to
-    its declared precision, and ``xi`` lies between the two values.
+    """The mean-value identity with the student's own multiplier holds at a point within
+    their ``xi`` rounded to its declared precision, and ``xi`` lies between the values.
 
-    ``x exp(xi x) (theta - theta_hat)`` is monotone in ``xi``, so the identity holds
-    somewhere in ``xi (1 -+ rel)`` exactly when the two sides' difference changes
-    sign over it.  A pass or a fail, with no direction.
+    ``f(x, theta) - f(x, theta_hat) = m(x, xi) (theta - theta_hat)`` with ``f = exp``
+    from the statement and ``m`` the student's: consistency between two answers, with
+    no multiplier of its own.  The identity holds somewhere in ``xi (1 -+ rel)`` where
+    the two sides' difference changes sign over it.  A pass or a fail, no direction.
     """
+    import sympy
+
     from adaptive_audit.exercises.catalog import public_problems
 
     xi = read_number(datas["xi_value"])
@@ -67,16 +70,20 @@ def p4_identity(datas: dict[str, Any], values: Params) -> tuple[bool, str]:
     low, high = sorted((theta_hat, theta))
     if not low < xi < high:
         return False, "`xi_value` must lie strictly between theta_hat and theta"
+    if datas["multiplier"].get("type") != "expression":
+        return False, "`multiplier` must be a sympy expression for the identity"
+    m = sympy.lambdify(symbols("x xi"), parse_expression(datas["multiplier"]), "math")
     answer = next(p for p in public_problems() if p.number == 4).answer("xi_value")
     rel, tolerance = answer.tolerance or (1e-9, 0.0)
     left = math.exp(theta * x) - math.exp(theta_hat * x)
 
     def gap(s: float) -> float:
-        return x * math.exp(s * x) * (theta - theta_hat) - left
+        return float(m(x, s)) * (theta - theta_hat) - left
     width = tolerance + rel * abs(xi)
     if gap(xi - width) * gap(xi + width) <= 0:
-        return True, "the identity holds at your xi"
-    return False, "the mean-value identity does not hold at your xi (to its stated precision)"
+        return True, "the identity holds at your xi with your multiplier"
+    return False, ("the mean-value identity with your multiplier does not hold at your xi "
+                   "(to its stated precision)")
 
 
 # -- Problem 5: the hidden actuator (Section 11) ---------------------------------------------
