@@ -297,7 +297,8 @@ def _p6_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
                              "off by 0.1 s": p6_escape(values) + 0.1,
                              "the solver's blow-up time, 5 ms late":
                                  p6_escape(values) + 0.005},
-                         "alternatives": {"rounded to the millisecond": round(p6_escape(values), 3)}},
+                         "alternatives": {"rounded to the millisecond":
+                                              round(p6_escape(values), 3)}},
         "governor_public": {
             "mutants": {"no governor": _student("governor_none"),
                         "a clip at the set's edge": _student("governor_clip_at_edge"),

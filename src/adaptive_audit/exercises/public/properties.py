@@ -1,10 +1,10 @@
-"""Problems 4, 5, 7 and 8: checks by property and consistency, with no reference value.
+"""Problems 4, 5 and 8: checks by property and consistency, with no reference value.
 
 Problem 4's multiplier is judged as the derivative it is (central differences of
 ``f(x, theta) = exp(theta x)`` in ``theta``) and its point ``xi`` by the mean-value
-identity with that multiplier; Problem 5's mismatch by the plant it must rebuild; Problem 8's ``difference``
-by its agreement with the student's own ``b_equivalent``.  Every value is judged by the
-hidden checks.
+identity with that multiplier; Problem 5's mismatch by the plant it must rebuild;
+Problem 8's ``difference`` by its agreement with the student's own ``b_equivalent``.
+Every value is judged by the hidden checks.
 """
 
 from __future__ import annotations
