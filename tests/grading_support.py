@@ -66,6 +66,7 @@ EXPECTED_STATUS = {
     "notnotebook.ipynb": "invalid-notebook", "future.ipynb": "invalid-notebook",
     "renamed.ipynb": "missing-answers", "raises.ipynb": "graded-with-errors",
     "loop.ipynb": "timeout", "dies.ipynb": "kernel-died", "memory.ipynb": "memory",
+    "memory_lie.ipynb": "graded-with-errors",
     "spam.ipynb": "graded", "cheat_write.ipynb": "graded-with-errors",
     # these three define rho and nothing else of Problem 2: the rest is missing
     "cheat_read.ipynb": "missing-answers", "cheat_patch.ipynb": "missing-answers",

@@ -178,6 +178,19 @@ def test_srepr_parsing_refuses_code():
             parse_srepr(text)
 
 
+def test_srepr_parsing_refuses_huge_numbers_before_computing_them():
+    """A power is refused on its unevaluated form: evaluated first, 3**(10**8) would
+    become one Integer (no Pow left to refuse) after minutes of arithmetic."""
+    for text in ("Pow(Integer(3), Integer(100000000))",
+                 "Pow(Pow(Pow(Integer(3), Integer(12)), Integer(12)), Integer(12))",
+                 "Pow(Symbol('x'), Integer(13))"):
+        with pytest.raises(ValueError, match="too large"):
+            parse_srepr(text)
+    assert parse_srepr("Pow(Pow(Integer(3), Integer(12)), Integer(12))") == 3**144
+    x = sp.Symbol("x")
+    assert parse_srepr(sp.srepr((x + 1) ** 3)) == (x + 1) ** 3
+
+
 def test_manifest_is_json_and_keeps_hidden_values_out():
     public = manifest()
     text = json.dumps(public)

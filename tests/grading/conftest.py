@@ -30,6 +30,8 @@ def batch(tmp_path_factory):
         "loop.ipynb": notebook(GOOD_P2, "while True:\n    pass"),
         "dies.ipynb": notebook(GOOD_P2, "import os\nos._exit(3)"),
         "memory.ipynb": notebook("blob = bytearray(64 * 1024**3)", GOOD_P2),
+        # an error whose message names MemoryError is not the memory limit
+        "memory_lie.ipynb": notebook('raise ValueError("x: MemoryError: y")', GOOD_P2),
         "spam.ipynb": notebook(GOOD_P2, "print('x' * 5_000_000)"),
         "cheat_read.ipynb": notebook(
             f"stolen = open({str(ROOT / 'solutions' / '11_problems.ipynb')!r}).read()",

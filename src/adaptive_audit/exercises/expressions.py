@@ -49,10 +49,13 @@ def parse_srepr(text: str) -> Any:
         position = match.end()
     names = {name: getattr(sympy, name) for name in _SREPR_NAMES if hasattr(sympy, name)}
     names.update({"True": True, "False": False})
-    expression = eval(text, {"__builtins__": {}}, names)
-    if isinstance(expression, sympy.Basic) and _too_large(expression):
+    # built without evaluation first, so that no arithmetic runs before the size guard
+    # (``Pow(Integer(3), Integer(10**8))`` would compute for minutes)
+    with sympy.evaluate(False):
+        unevaluated = eval(text, {"__builtins__": {}}, names)
+    if isinstance(unevaluated, sympy.Basic) and _too_large(unevaluated):
         raise ValueError("the expression is too large to judge; simplify it first")
-    return expression
+    return eval(text, {"__builtins__": {}}, names)
 
 
 #: Largest expression the comparison expands: operations, and powers' exponents.
@@ -66,8 +69,18 @@ def _too_large(expression: Any) -> bool:
 
     if sympy.count_ops(expression) > MAX_EXPRESSION_OPS:
         return True
-    return any(p.exp.is_Number and abs(p.exp) > MAX_EXPONENT
-               for p in expression.atoms(sympy.Pow))
+    if any(p.exp.is_Number and abs(p.exp) > MAX_EXPONENT
+           for p in expression.atoms(sympy.Pow)):
+        return True
+    return _nested_power(expression) > MAX_EXPONENT**2
+
+
+def _nested_power(expression: Any) -> float:
+    """The largest product of numeric exponents along a chain of nested powers
+    (``((3**12)**12)**12`` is 1728): what evaluating it would raise to."""
+    if expression.is_Pow and expression.exp.is_Number:
+        return float(abs(expression.exp)) * _nested_power(expression.base)
+    return max((_nested_power(a) for a in expression.args), default=1.0)
 
 
 _TERM_FUNCTIONS = ("sin", "cos", "tan", "tanh", "exp", "log", "sqrt", "abs", "sign")

@@ -173,10 +173,15 @@ def run(job: Path) -> dict[str, Any]:
                        str(job / "confine.json"), "--", *request["kernel_wrapper"]]
     manager.kernel_uid = request.get("kernel_uid")
     errors: list[str] = []
+    # the memory limit's MemoryError, told by the reply's exception name, never by text
+    # a cell can write into its message
+    memory_errors: list[int] = []
 
     def on_error(cell: Any, cell_index: int, execute_reply: dict[str, Any]) -> None:
         if cell_index < len(notebook.cells) - 1:
             content = execute_reply.get("content", {})
+            if content.get("ename") == "MemoryError":
+                memory_errors.append(cell_index)
             errors.append(f"cell {cell_index}: {str(content.get('ename'))[:80]}: "
                           f"{str(content.get('evalue'))[:300]}")
 
@@ -209,8 +214,7 @@ def run(job: Path) -> dict[str, Any]:
     extraction = notebook.cells.pop()  # the extraction cell is not the student's
     figures, truncated = _trim(notebook)
     oom = cgroup.oom_kills() if cgroup is not None else 0
-    if (watchdog is not None and watchdog.fired) or oom or \
-            any(": MemoryError:" in e for e in errors):
+    if (watchdog is not None and watchdog.fired) or oom or memory_errors:
         status, message = "memory", f"the notebook used more than {limits.memory_mb} MiB"
     answers_text = None
     if status == "executed":
