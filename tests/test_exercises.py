@@ -307,9 +307,9 @@ def test_functions_earn_partial_credit():
 
     results = results_of(2, {"rho": 0.05, "best_epsilon": lambda k: k, "radius": half})
     hidden = results["radius_hidden"]
-    # the hidden inputs besides the problem's own: (0.3, 5, 2), (0.1, 2, 3.9), (1, 10, 7),
-    # (0.1, 3, 1), (0.4, 6, 9); epsilon < k at 3 of the 5, so 3 points * 3/5
-    assert hidden.status == "partial" and hidden.awarded == pytest.approx(1.8, abs=1e-6)
+    # the problem's own (4, 4: wrong) and (0.3, 5, 2), (0.1, 2, 3.9), (1, 10, 7),
+    # (0.1, 3, 1), (0.4, 6, 9); epsilon < k at 3 of the 6, so 3 points * 3/6
+    assert hidden.status == "partial" and hidden.awarded == pytest.approx(1.5, abs=1e-6)
     assert hidden.message.startswith("hidden check partly passed")
     assert "(0.3" not in hidden.message
     results = results_of(2, {"rho": 0.05, "best_epsilon": lambda k: k, "radius": radius})

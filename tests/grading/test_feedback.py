@@ -18,7 +18,7 @@ def test_feedback_never_shows_hidden_checks(batch):
     assert "Score: <span id=\"score-value\">7</span> / " in html
     assert "hidden check passed" in html
     hidden_source = (ROOT / "instructor" / "adaptive_audit_instructor" / "hidden.py").read_text()
-    for literal in ("(0.3, 5.0, 2.0)", "(0.1, 2.0, 3.9)", "1.0, 10.0, 10.0"):
+    for literal in ("(0.3, 5.0, 2.0)", "(0.1, 2.0, 3.9)", "1.0, 10.0, 7.0"):
         assert literal in hidden_source and literal not in html
     summary = (out / "summary.html").read_text()
     assert "data:image/png;base64," in summary

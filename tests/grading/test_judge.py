@@ -23,6 +23,7 @@ from adaptive_audit.exercises.spec import extract_answers
 from adaptive_audit.grading import judge
 from adaptive_audit.grading.judge import JudgePool, judge_answers
 from adaptive_audit.grading.roster import variant_parameters
+from adaptive_audit_instructor.hidden import P5_HIDDEN_TAUS
 from adaptive_audit_instructor.references import mismatch_sup
 
 ALICE, BOB = variant_parameters("alice"), variant_parameters("bob")
@@ -36,16 +37,17 @@ def answers_for(variant: dict, namespace: dict, numbers: tuple[int, ...]) -> dic
 
 def right_for(variant: dict) -> dict:
     """Problems 2 and 5 answered right for ``variant`` only: its ``rho``, and a
-    ``mismatch_sup`` that returns the library's value at its ``tau`` whatever it is
-    asked (so it is right on that variant's own input of the hidden check, and no
-    other's)."""
+    ``mismatch_sup`` right at that variant's own ``tau`` and one hidden one only."""
     p2 = parameters(2, variant)
-    value = mismatch_sup(parameters(5, variant)["tau"])  # outside the library-call watch
+    # the library's values (outside the library-call watch) at the variant's own tau and
+    # the first hidden one: half of the hidden check's inputs for this variant, a
+    # quarter for another
+    table = {t: mismatch_sup(t) for t in (parameters(5, variant)["tau"], P5_HIDDEN_TAUS[0])}
     z, u_c = sympy.symbols("z u_c")
     return {"rho": p2["delta_bar"] / (2 * p2["epsilon"] * (p2["k"] - p2["epsilon"] / 2))
             ** 0.5, "best_epsilon": lambda k: k,
             "radius": lambda d, k, e: d / (2 * e * (k - e / 2)) ** 0.5,
-            "mismatch": z - u_c, "mismatch_sup": lambda tau: value}
+            "mismatch": z - u_c, "mismatch_sup": lambda tau: table.get(tau, 0.5)}
 
 
 def status(results: list[dict], check: str) -> str:
@@ -64,7 +66,8 @@ def test_warm_judges_keep_nothing_of_one_variant_for_another():
         assert pool.started == 1  # the same process judged all three
     alone = [judge_answers(a, v) for a, v in requests]
     assert warm == alone
-    assert [status(r, "sup_hidden") for r in warm] == ["partial", "failed", "partial"]
+    assert [next(r["awarded"] for r in result if r["check"] == "sup_hidden")
+            for result in warm] == [2.0, 1.0, 2.0]
     assert [status(r, "rho_value") for r in warm] == ["passed", "failed", "passed"]
 
 

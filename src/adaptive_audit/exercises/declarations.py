@@ -159,8 +159,9 @@ class Check:
         the result.
     trivial : callable, optional
         ``trivial(params) -> indices`` of a function check's inputs on which a trivial
-        answer is right (``math.inf`` where the answer is "never"): they must be right
-        for the check to pass, but earn no share of partial credit.
+        answer is right (``math.inf`` where the answer is "never", the problem's own
+        numbers where a value can be hard-coded): they must be right for the check to
+        pass, and earn their share of partial credit only with another input right.
     diagnose : callable, optional
         ``diagnose(values, params) -> str or None``: for a failed check, what property
         the answer violates (e.g. "V' still holds a theta1_tilde term"), computed from

@@ -176,10 +176,10 @@ def _compare_function(check: Check, answer: Answer, data: dict[str, Any], values
             right_indices.append(index)
     if failures:
         right = len(inputs) - len(failures)
-        # inputs where a trivial answer is right earn no share on their own
+        # inputs where a trivial answer is right earn no share on their own: with none
+        # of the others right, nothing
         trivial = set(check.trivial(values)) if check.trivial else set()
-        counted = [i for i in range(len(inputs)) if i not in trivial]
-        share = sum(1 for i in right_indices if i not in trivial) / max(len(counted), 1)
+        share = right / len(inputs) if any(i not in trivial for i in right_indices) else 0.0
         return False, f"{right} of {len(inputs)} input(s) right; " + "; ".join(failures[:3]), \
             share
     return True, f"{len(inputs)} input(s) right", 1.0
