@@ -380,7 +380,7 @@ def test_basis_terms_are_parsed_safely():
     assert parse_term("sin x") == sp.sin(x) == parse_term("math.sin(x)")
     assert parse_term("x^3") == x**3
     for text in ("__import__('os').system('true')", "y + 1", "open('f')", "x" * 100,
-                 "lambda: 1", "x.__class__"):
+                 "lambda: 1", "x.__class__", "sinx", "xsin(x)"):
         with pytest.raises(ValueError):
             parse_term(text)
 
@@ -596,3 +596,9 @@ def test_auditing_the_default_plant_earns_none_of_problem_9s_verdicts():
              "identified_lag": audit_plant(own, "hidden").identification.lag}
     results = results_of(9, right, variant)
     assert all(results[c].passed for c in ("matched", "hidden", "identified_value"))
+
+
+def test_a_function_may_return_one_element_arrays():
+    """As scipy.optimize.minimize's .x or solve_ivp's t_events[0] are."""
+    results = results_of(2, {"best_epsilon": lambda k: np.array([k])})
+    assert results["best_epsilon"].passed and results["best_epsilon_hidden"].passed

@@ -391,6 +391,16 @@ def _default_plant_lag() -> float:
     return float(audit_plant(Configuration(), "hidden").identification.lag)
 
 
+def _lag_of_the_reordered_plant(values: Params) -> float:
+    """The same plant with the basis (and the coefficients) listed the other way round."""
+    from adaptive_audit import Configuration, audit_plant
+
+    plant = Configuration(basis=("x|x|", "sin(x)"), theta1=values["theta2"],
+                          theta2=values["theta1"], actuator_time_constant=values["tau"],
+                          disturbance_amplitude=0.0)
+    return float(audit_plant(plant, "hidden").identification.lag)
+
+
 def _p9_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
     lag = float(p9_audit(values["theta1"], values["theta2"], values["tau"],
                          "hidden").identification.lag)
@@ -409,8 +419,10 @@ def _p9_variants(values: Params) -> dict[str, dict[str, dict[str, Any]]]:
         "identified_value": {"mutants": {"the true tau": values["tau"],
                                          "the lesson's default plant's":
                                              _default_plant_lag()},
-                             "alternatives": {"rounded to 4 significant figures":
-                                                  float(f"{lag:.4g}")}},
+                             "alternatives": {"rounded to 3 significant figures":
+                                                  float(f"{lag:.3g}"),
+                                              "the basis in the other order":
+                                                  _lag_of_the_reordered_plant(values)}},
         "basis_value": {"mutants": {"the lesson's basis": ["x", "x^3"], "one term": ["sin(x)"],
                               "x^2 for x|x|": ["sin(x)", "x**2"], "cos": ["cos(x)", "x|x|"],
                               "x|x| twice in two spellings": ["sin(x)", "x|x|", "x*abs(x)"]},

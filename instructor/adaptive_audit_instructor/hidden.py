@@ -110,7 +110,7 @@ def _p8_difference(datas: dict[str, Any], values: Params) -> tuple[bool, str]:
             return False, "`difference` did not return a finite number"
         implied.append((a * x - got) / x**3)
     one_b = max(implied) - min(implied) <= 1e-9 * abs(b)
-    return one_b and all(abs(i - b) <= 5e-4 * abs(b) for i in implied), \
+    return one_b and all(abs(i - b) <= 5e-4 * abs(b) + 1e-12 for i in implied), \
         "difference() at other x"
 
 
@@ -130,7 +130,8 @@ def _p9_verdict(scenario: str) -> Any:
         if verdict.get("type") != "boolean" or lag is None:
             return False, f"`{name}` must be a boolean and `identified_lag` a number"
         want = _p9(values, "hidden").identification.lag
-        same_plant = abs(lag - want) <= 5e-4 * abs(want)
+        # to identified_lag's stated 3 figures: the basis's order moves it by 0.2 %
+        same_plant = abs(lag - want) <= 5e-3 * abs(want)
         right = verdict["value"] is bool(_p9(values, scenario).justified)
         return right and same_plant, "the verdict of the audit of your plant"
     return accept

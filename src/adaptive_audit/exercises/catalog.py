@@ -262,8 +262,8 @@ def public_problems() -> tuple[Problem, ...]:
             Answer("b_equivalent", "number",
                    "b for which x' = b x^3 + u matches x' = a x + u at x = xbar",
                    significant=4),
-            Answer("difference", "function", "difference(x) -> a x - b x^3 with that b",
-                   significant=6),
+            Answer("difference", "function", "difference(x) -> a x - b x^3 with that b "
+                   "(judged with b to b_equivalent's precision)"),
             Answer("setpoint_distinguishes", "boolean",
                    "does holding x at xbar tell the two plants apart?"),
         ), (
@@ -291,7 +291,8 @@ def public_problems() -> tuple[Problem, ...]:
                    significant=4),
             Answer("identified_lag", "number",
                    "the actuator time constant the audit identified online for the version "
-                   "with the actuator", significant=4, unit="s"),
+                   "with the actuator (your verdicts count with it)", significant=3,
+                   unit="s"),
             Answer("justified_matched", "boolean",
                    "the library's verdict for the plant without the actuator"),
             Answer("justified_hidden", "boolean", "the verdict with the actuator"),
@@ -324,5 +325,6 @@ def public_problems() -> tuple[Problem, ...]:
             "adaptive_audit.models.BASIS_FUNCTIONS) and report its verdicts "
             "(justified_matched, justified_hidden) and, for the version with the actuator, "
             "the time constant it identified online (identified_lag, the audit's "
-            "identification.lag, in seconds).")),
+            "identification.lag, in seconds): the verdicts count only with the lag of "
+            "the same audit.")),
     )

@@ -119,12 +119,16 @@ def parse_term(text: str) -> Any:
     names = {"x": x, "abs": sympy.Abs, "sign": sympy.sign,
              **{f: getattr(sympy, f) for f in _TERM_FUNCTIONS if f not in ("abs", "sign")}}
     try:
-        return parse_expr(term, local_dict=names, global_dict={"__builtins__": {}, **{
+        parsed = parse_expr(term, local_dict=names, global_dict={"__builtins__": {}, **{
             "Integer": sympy.Integer, "Float": sympy.Float, "Rational": sympy.Rational,
             "Symbol": sympy.Symbol}}, transformations=(*standard_transformations,
                                                        implicit_multiplication_application))
     except Exception as error:  # sympy's parser raises many kinds on malformed input
         raise ValueError(f"{text!r} is not a function of x") from error
+    if not isinstance(parsed, sympy.Expr) or parsed.free_symbols - {x}:
+        # "sinx" reads as the product s*i*n*x: a name it does not know, not sin(x)
+        raise ValueError(f"{text!r} is not a function of x")
+    return parsed
 
 
 def same_expression(a: Any, b: Any) -> bool:

@@ -160,6 +160,9 @@ def _compare_function(check: Check, answer: Answer, data: dict[str, Any], values
     for index, (arguments, want, out) in enumerate(zip(inputs, wants, outputs)):
         call = f"{answer.name}({', '.join(repr(a) for a in arguments)})"
         got = out.get("value")
+        if out.get("type") == "array" and isinstance(got, list) and len(got) == 1:
+            out = {**out, "type": "number"}  # an array of one element, as minimize's .x
+            got = got[0]
         if out.get("status") != "ok":
             failures.append(f"{call} raised {out.get('value')}")
         elif out.get("type") == "number" and isinstance(got, str) and \
