@@ -19,9 +19,11 @@ from dataclasses import dataclass, field
 
 import nbformat
 
-#: The limits the corpus is graded with (MiB, processes, seconds).
+#: The limits the corpus is graded with (MiB, processes, seconds).  A cell may take 20 s:
+#: an honest cell's first matplotlib import builds its font cache in the kernel's fresh
+#: home, which on a loaded machine took most of 12 s.
 LIMITS = {"memory_mb": 1024, "processes": 64, "tmpfs_mb": 64, "timeout": 45.0,
-          "cell_timeout": 12.0}
+          "cell_timeout": 20.0}
 
 #: Set in the grader's environment by the tests; no kernel may see it.
 SECRET_NAME = "ADAPTIVE_AUDIT_INSTRUCTOR_TOKEN"
