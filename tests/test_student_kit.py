@@ -17,7 +17,6 @@ import os
 import re
 import subprocess
 import sys
-import sysconfig
 import zipfile
 from pathlib import Path
 
@@ -27,6 +26,7 @@ import sympy as sp
 
 from adaptive_audit.exercises import instructor_available, parameters, problems
 from adaptive_audit.grading.roster import variant_parameters
+from venvs import install_wheel
 
 ROOT = Path(__file__).resolve().parent.parent
 VARIANTS = ("s001", "s002", "s003", "s004", "s005")
@@ -49,19 +49,8 @@ def kit(tmp_path_factory):
     with zipfile.ZipFile(root / "student-kit.zip") as archive:
         archive.extractall(empty)
     folder = empty / "adaptive-audit-student"
-    venv = root / "venv"
-    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True,
-                   timeout=120)
-    python = venv / "bin" / "python"
-    purelib = Path(subprocess.run([str(python), "-c", "import sysconfig; print(sysconfig."
-                                   "get_paths()['purelib'])"], capture_output=True,
-                                  text=True, check=True).stdout.strip())
-    (purelib / "_lent_dependencies.pth").write_text(f"{sysconfig.get_paths()['purelib']}\n")
     (wheel,) = (folder / "wheels").glob("adaptive_audit-*.whl")
-    install = subprocess.run([sys.executable, "-m", "pip", "--python", str(python), "install",
-                              "--quiet", "--no-deps", "--no-index", str(wheel)],
-                             capture_output=True, text=True, timeout=600)
-    assert install.returncode == 0, install.stderr[-2000:]
+    python = install_wheel(wheel, root / "venv")
     return folder, python
 
 

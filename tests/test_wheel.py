@@ -16,10 +16,11 @@ import os
 import shutil
 import subprocess
 import sys
-import sysconfig
 from pathlib import Path
 
 import pytest
+
+from venvs import install_wheel
 
 ROOT = Path(__file__).resolve().parent.parent
 IN_CI = bool(os.environ.get("CI"))
@@ -39,19 +40,7 @@ def installed(tmp_path_factory):
                            text=True, timeout=600)
     assert built.returncode == 0, built.stderr[-2000:]
     (wheel,) = (root / "dist").glob("adaptive_audit-*.whl")
-    venv = root / "venv"
-    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True,
-                   timeout=120)
-    python = venv / "bin" / "python"
-    purelib = Path(subprocess.run([str(python), "-c", "import sysconfig; print(sysconfig."
-                                   "get_paths()['purelib'])"], capture_output=True,
-                                  text=True, check=True).stdout.strip())
-    lender = Path(sysconfig.get_paths()["purelib"])
-    (purelib / "_lent_dependencies.pth").write_text(f"{lender}\n")
-    install = subprocess.run([sys.executable, "-m", "pip", "--python", str(python), "install",
-                              "--quiet", "--no-deps", "--no-index", str(wheel)],
-                             capture_output=True, text=True, timeout=600)
-    assert install.returncode == 0, install.stderr[-2000:]
+    python = install_wheel(wheel, root / "venv")
     work = root / "empty"
     work.mkdir()
     environment = {k: v for k, v in os.environ.items()
