@@ -93,15 +93,10 @@ def _p8_points(values: Params) -> list[tuple[float]]:
 def _p8_difference(datas: dict[str, Any], values: Params) -> tuple[bool, str]:
     """``difference(x) = a x - b x^3`` at the hidden points for one b that is the right
     one to ``b_equivalent``'s stated precision (so a b rounded to it passes)."""
-    data = datas["difference"]
-    if data.get("type") != "function":
-        return False, "`difference` is not a function"
-    outputs = data["value"].get("difference")
-    if outputs == "not attempted":
-        return None, "`difference` is not attempted"  # type: ignore[return-value]
     points = [x for (x,) in _p8_points(values)]
-    if not isinstance(outputs, list) or len(outputs) != len(points):
-        return False, "`difference` was not evaluated on every input"
+    outputs, verdict = key.function_outputs(datas, "difference", "difference", len(points))
+    if outputs is None:
+        return verdict  # type: ignore[return-value]
     a, b = values["a"], values["a"] / values["xbar"] ** 2
     implied = []
     for x, out in zip(points, outputs):

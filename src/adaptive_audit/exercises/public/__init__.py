@@ -56,9 +56,9 @@ from adaptive_audit.exercises.public.properties import (
     p5_mismatch_property,
     p8_consistency,
 )
-from adaptive_audit.exercises.public.reading import parse_expression
+from adaptive_audit.exercises.public.reading import function_outputs, parse_expression
 
-__all__ = ["PUBLIC_KEY", "lyapunov_rate", "parse_expression", "read_number",
+__all__ = ["PUBLIC_KEY", "function_outputs", "lyapunov_rate", "parse_expression", "read_number",
            "backstepping_rate_gap", "backstepping_law_accept", "alpha_functions",
            "governor_inputs", "governor_accept", "function_form", "number_form"]
 

@@ -14,7 +14,7 @@ from typing import Any
 
 from adaptive_audit.exercises.declarations import Params
 from adaptive_audit.exercises.public.forms import read_number
-from adaptive_audit.exercises.public.reading import parse_expression, symbols
+from adaptive_audit.exercises.public.reading import function_outputs, parse_expression, symbols
 
 __all__ = ["lyapunov_rate", "p1_error_equation", "p1_law_property", "p2_public_inputs",
            "p2_radius_scaling"]
@@ -95,15 +95,10 @@ def p2_radius_scaling(datas: dict[str, Any], values: Params) -> tuple[bool, str]
     """``radius`` is positive, proportional to ``Delta_bar`` and halves when the rates
     ``k`` and ``epsilon`` double: ``Delta`` has the units of ``e`` per second, so a
     radius in ``e`` is ``Delta_bar`` over a rate.  A dimension check: it holds no value."""
-    data = datas["radius"]
-    if data.get("type") != "function":
-        return False, "`radius` is not a function"
-    outputs = data["value"].get("radius_public")
-    if outputs == "not attempted":
-        return None, "`radius` is not attempted"  # type: ignore[return-value]
     inputs = p2_public_inputs(values)
-    if not isinstance(outputs, list) or len(outputs) != len(inputs):
-        return False, "`radius` was not evaluated on every input"
+    outputs, verdict = function_outputs(datas, "radius", "radius_public", len(inputs))
+    if outputs is None:
+        return verdict  # type: ignore[return-value]
     got = []
     for arguments, out in zip(inputs, outputs):
         call = f"radius{tuple(round(a, 6) for a in arguments)}"

@@ -14,7 +14,7 @@ from typing import Any
 
 from adaptive_audit.exercises.declarations import Params
 from adaptive_audit.exercises.public.forms import read_number
-from adaptive_audit.exercises.public.reading import parse_expression, symbols
+from adaptive_audit.exercises.public.reading import function_outputs, parse_expression, symbols
 
 __all__ = ["p4_identity", "p4_derivative", "P4_POINTS", "p5_mismatch_property",
            "P8_POINTS", "p8_consistency"]
@@ -116,14 +116,10 @@ def p8_consistency(datas: dict[str, Any], values: Params) -> tuple[bool, str]:
     b = read_number(datas["b_equivalent"])
     if b is None:
         return False, "`b_equivalent` must be a finite number for this comparison"
-    data = datas["difference"]
-    if data.get("type") != "function":
-        return False, "`difference` is not a function"
-    outputs = data["value"].get("difference_matches")
-    if outputs == "not attempted":
-        return None, "`difference` is not attempted"  # type: ignore[return-value]
-    if not isinstance(outputs, list) or len(outputs) != len(P8_POINTS):
-        return False, "`difference` was not evaluated on every input"
+    outputs, verdict = function_outputs(datas, "difference", "difference_matches",
+                                        len(P8_POINTS))
+    if outputs is None:
+        return verdict  # type: ignore[return-value]
     for point, out in zip(P8_POINTS, outputs):
         got = read_number(out) if out.get("status") == "ok" else None
         if got is None:

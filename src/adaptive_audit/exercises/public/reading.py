@@ -6,7 +6,7 @@ from typing import Any
 
 from adaptive_audit.exercises.expressions import parse_srepr
 
-__all__ = ["parse_expression", "symbols", "read_pairs"]
+__all__ = ["parse_expression", "symbols", "read_pairs", "function_outputs"]
 
 
 def parse_expression(data: dict[str, Any]) -> Any:
@@ -19,6 +19,24 @@ def parse_expression(data: dict[str, Any]) -> Any:
         raise ValueError(f"expected a sympy expression, got {data.get('type')}")
     expression = parse_srepr(data["value"])
     return expression.xreplace({s: sympy.Symbol(s.name) for s in expression.free_symbols})
+
+
+def function_outputs(datas: dict[str, Any], name: str, check_id: str, count: int
+                     ) -> tuple[list[dict[str, Any]] | None, tuple[bool | None, str]]:
+    """The outputs of the function answer ``name`` on ``check_id``'s ``count`` inputs.
+
+    ``(outputs, (True, ""))``, or ``(None, verdict)`` with the verdict that ends the
+    check: not a function, not attempted (``None``), or not evaluated on every input.
+    """
+    data = datas[name]
+    if data.get("type") != "function":
+        return None, (False, f"`{name}` is not a function")
+    outputs = data["value"].get(check_id)
+    if outputs == "not attempted":
+        return None, (None, f"`{name}` is not attempted")
+    if not isinstance(outputs, list) or len(outputs) != count:
+        return None, (False, f"`{name}` was not evaluated on every input")
+    return outputs, (True, "")
 
 
 def symbols(names: str) -> Any:
