@@ -13,8 +13,11 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
-__all__ = ["extract_from_request", "library_root", "LIBRARY", "STUDENT_HELPERS",
-           "HOOK_REMOVED"]
+__all__ = ["extract_from_request", "call_function", "library_root", "LIBRARY",
+           "STUDENT_HELPERS", "HOOK_REMOVED", "MAX_PICKLE_BYTES"]
+
+#: Largest function copied out of a kernel, with the data it holds [bytes].
+MAX_PICKLE_BYTES = 1_000_000
 
 #: What a result's ``"library"`` list holds when the call removed the watch itself.
 HOOK_REMOVED = "(the profile hook was removed)"
@@ -169,19 +172,70 @@ def _plain(value: Any) -> Any:
     return {"type": "unsupported", "value": type(value).__name__}
 
 
+def call_function(function: Any, calls: Mapping[str, Any], *, implement: bool, root: str
+                  ) -> dict[str, Any]:
+    """``function``'s results on each check's inputs: ``{check id: [result, ...]}``.
+
+    A ``NotImplementedError`` marks a check's results ``"not attempted"``; any other
+    exception is recorded with its message.  For an answer that must be implemented
+    (``implement``), each result also names the library functions the call entered
+    (``"library"``, from :func:`_watched` with the package folder ``root``).
+    """
+    outputs: dict[str, Any] = {}
+    for check_id, inputs in calls.items():
+        results: Any = []
+        for arguments in inputs:
+            try:
+                if implement:
+                    returned, entered = _watched(function, arguments, root)
+                    results.append({"status": "ok", **_plain(returned),
+                                    **({"library": entered[:5]} if entered else {})})
+                else:
+                    results.append({"status": "ok", **_plain(function(*arguments))})
+            except RecursionError:
+                results.append({"status": "error", "value": "RecursionError"})
+            except NotImplementedError:
+                results = "not attempted"
+                break
+            except Exception as error:  # the student's function may raise anything
+                results.append({"status": "error",
+                                "value": f"{type(error).__name__}: {error}"[:300]})
+        outputs[check_id] = results
+    return outputs
+
+
+def _exported(function: Any) -> dict[str, Any]:
+    """``function`` copied out by value (cloudpickle, base64), for a call process."""
+    import base64
+
+    try:
+        import cloudpickle
+
+        data = cloudpickle.dumps(function)
+    except Exception as error:  # anything the function holds may refuse to be copied
+        return {"status": "ok", "type": "function", "pickle": None,
+                "why": f"{type(error).__name__}: {error}"[:200]}
+    if len(data) > MAX_PICKLE_BYTES:
+        return {"status": "ok", "type": "function", "pickle": None,
+                "why": f"it holds {len(data):,} bytes with its data, over the limit of "
+                       f"{MAX_PICKLE_BYTES:,}"}
+    return {"status": "ok", "type": "function", "pickle": base64.b64encode(data).decode()}
+
+
 def extract_from_request(namespace: Mapping[str, Any], request: Mapping[str, Any]
                          ) -> dict[str, Any]:
     """Read the answers ``request`` names from ``namespace`` as plain data.
 
-    Functions are called on the request's inputs; a ``NotImplementedError`` marks the
-    answer as not attempted, any other exception is recorded with its message.  For
-    an answer the request marks ``implement``, each result also names the library
-    functions the call entered (``"library"``), so the judge can refuse a graded
-    quantity that the library computed.
-    Self-contained (numpy and sympy aside), so the grader can run a fresh copy of
-    this module's source in a student's kernel, out of reach of any monkeypatching.
+    Functions are called on the request's inputs (:func:`call_function`), or, when
+    the request says ``export_functions`` (the grader), copied out by value without
+    being called: the grader calls them in processes of their own, where the
+    notebook's other code never runs.
+    Self-contained (numpy, sympy and cloudpickle aside), so the grader can run a
+    fresh copy of this module's source in a student's kernel, out of reach of any
+    monkeypatching.
     """
     extracted: dict[str, Any] = {}
+    export = bool(request.get("export_functions"))
     for entry in request["answers"]:
         name, kind = entry["name"], entry["kind"]
         if name not in namespace:
@@ -202,27 +256,11 @@ def extract_from_request(namespace: Mapping[str, Any], request: Mapping[str, Any
             extracted[name] = {"status": "ok", "type": "not callable",
                                "value": type(value).__name__}
             continue
-        outputs: dict[str, Any] = {}
+        if export:
+            extracted[name] = _exported(value)
+            continue
         implement = bool(entry.get("implement"))
         root = str(request.get("library_root") or "") or (library_root() if implement else "")
-        for check_id, inputs in request["calls"].get(name, {}).items():
-            results: Any = []
-            for arguments in inputs:
-                try:
-                    if implement:
-                        returned, entered = _watched(value, arguments, root)
-                        results.append({"status": "ok", **_plain(returned),
-                                        **({"library": entered[:5]} if entered else {})})
-                    else:
-                        results.append({"status": "ok", **_plain(value(*arguments))})
-                except RecursionError:
-                    results.append({"status": "error", "value": "RecursionError"})
-                except NotImplementedError:
-                    results = "not attempted"
-                    break
-                except Exception as error:  # the student's function may raise anything
-                    results.append({"status": "error",
-                                    "value": f"{type(error).__name__}: {error}"[:300]})
-            outputs[check_id] = results
-        extracted[name] = {"status": "ok", "type": "function", "value": outputs}
+        extracted[name] = {"status": "ok", "type": "function", "value": call_function(
+            value, request["calls"].get(name, {}), implement=implement, root=root)}
     return extracted

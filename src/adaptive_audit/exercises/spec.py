@@ -61,6 +61,9 @@ def answer_request(problem: Problem, params: Params | None = None, *, hidden: bo
         calls.setdefault(check.answer, {})[check.id] = [list(a) for a in check.inputs(values)]
     return {"answers": [{"name": a.name, "kind": a.kind, "implement": a.implement}
                         for a in problem.answers], "calls": calls,
+            # which calls a grader makes only after the public ones are in
+            "hidden": sorted(c.id for c in problem.checks if c.hidden and c.id in
+                             {i for named in calls.values() for i in named}),
             # where the library lives, from this side: a notebook cannot move it
             "library_root": library_root()}
 

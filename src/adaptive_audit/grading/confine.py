@@ -15,10 +15,12 @@ Limits hold for the whole submission, not for each process:
   one interval.
 * Always: ``RLIMIT_FSIZE`` (largest file), ``RLIMIT_CORE`` = 0, and the tmpfs size
   set in :mod:`~adaptive_audit.grading.sandbox`.
+* In the sandbox: a new anonymous session keyring, and the seccomp filter of
+  :mod:`~adaptive_audit.grading.syscalls` opened for bubblewrap's ``--seccomp``.
 
 ``python -m adaptive_audit.grading.confine LIMITS.json -- ARGV...`` applies the rlimits,
-joins the cgroup and executes ``ARGV``: the worker starts the kernel's sandbox
-through it.
+joins the cgroup, takes a new session keyring, opens the filter and executes ``ARGV``:
+the worker starts the kernel's sandbox and each call process through it.
 """
 
 from __future__ import annotations
@@ -265,6 +267,17 @@ def main(argv: list[str] | None = None) -> int:
     if cgroup is not None:
         cgroup.join()
     apply_rlimits(limits, cgroup is not None)
+    if settings.get("seccomp"):
+        # no key of the grader's session, then the filter on the descriptor that the
+        # sandbox's --seccomp names (see adaptive_audit.grading.syscalls)
+        from adaptive_audit.grading.syscalls import SECCOMP_FD, join_new_session_keyring
+
+        join_new_session_keyring()
+        descriptor = os.open(settings["seccomp"], os.O_RDONLY)
+        if descriptor != SECCOMP_FD:
+            os.dup2(descriptor, SECCOMP_FD)
+            os.close(descriptor)
+        os.set_inheritable(SECCOMP_FD, True)
     if settings.get("clean_environment"):
         # the sandbox's first process (bubblewrap) is the kernel's pid 1, whose
         # /proc/1/environ the kernel may read: give it nothing of the grader's
@@ -273,12 +286,15 @@ def main(argv: list[str] | None = None) -> int:
     return 127  # pragma: no cover - execvp does not return
 
 
-def settings_json(limits: Limits, cgroup: Cgroup | None, *, clean_environment: bool) -> str:
+def settings_json(limits: Limits, cgroup: Cgroup | None, *, clean_environment: bool,
+                  seccomp: str | None = None) -> str:
     """What :func:`main` reads: the limits, the cgroup to join, whether to clear the
-    environment before executing (a sandbox sets the kernel's own)."""
+    environment before executing (a sandbox sets the kernel's own), and the compiled
+    seccomp filter to hand the sandbox (``None``: none; the session keyring is then
+    the inherited one)."""
     return json.dumps({"limits": asdict(limits),
                        "cgroup": asdict(cgroup) if cgroup is not None else None,
-                       "clean_environment": clean_environment})
+                       "clean_environment": clean_environment, "seccomp": seccomp})
 
 
 if __name__ == "__main__":

@@ -27,7 +27,7 @@ from typing import Any
 
 import nbformat
 
-from adaptive_audit.grading import confine, sandbox, schema
+from adaptive_audit.grading import confine, sandbox, schema, syscalls
 from adaptive_audit.grading.settings import GradeSettings
 from adaptive_audit.processes import run_with_deadline
 
@@ -170,7 +170,10 @@ def run_notebook(raw: bytes, variant: dict[int, dict[str, float]], context: JobC
     limits = confine.Limits(memory_mb=settings.memory_mb, processes=settings.processes,
                             tmpfs_mb=settings.tmpfs_mb, uid=uid)
     cgroup = confine.make_cgroup(f"adaptive-audit-{job.name}", limits)
-    request = {"cell_timeout": settings.cell_timeout, "sandboxed": context.sandboxed,
+    seccomp = str(syscalls.write_filter(job / syscalls.FILTER_FILE)) if context.sandboxed \
+        else None
+    request = {"seccomp": seccomp, "cell_timeout": settings.cell_timeout,
+               "sandboxed": context.sandboxed,
                "extraction": Path(extraction.__file__).read_text("utf-8"),
                "problems": context.requests(variant), "cwd": str(cwd),
                "runtime": str(runtime),
@@ -178,7 +181,17 @@ def run_notebook(raw: bytes, variant: dict[int, dict[str, float]], context: JobC
                "cgroup": dataclasses.asdict(cgroup) if cgroup else None,
                "kernel_wrapper": sandbox.kernel_command(
                    [], stage=context.stage, runtime=runtime, slot=slot,
-                   tmpfs_mb=settings.tmpfs_mb) if context.sandboxed else []}
+                   tmpfs_mb=settings.tmpfs_mb) if context.sandboxed else [],
+               # the call processes (adaptive_audit.grading.calls): no connection file,
+               # and for an answer to implement, only the helpers of the package
+               "call_wrappers": {
+                   "library": sandbox.kernel_command(
+                       [], stage=context.stage, runtime=None, slot=slot,
+                       tmpfs_mb=settings.tmpfs_mb) if context.sandboxed else [],
+                   "helpers": sandbox.kernel_command(
+                       [], stage=sandbox.helper_stage(context.stage), runtime=None,
+                       slot=slot, tmpfs_mb=settings.tmpfs_mb)
+                   if context.sandboxed and context.stage is not None else []}}
     (job / "request.json").write_text(json.dumps(request), encoding="utf-8")
     argv = [sys.executable, "-m", "adaptive_audit.grading.worker", str(job)]
     if context.sandboxed:

@@ -16,7 +16,9 @@ Two layers, so that the process that judges never shares the kernel's sandbox:
   Nothing else of the host exists in it: not the checkout, the instructor's material,
   the submissions or the output, whether anyone remembered to hide them or not.
   It has its own PID, IPC, UTS and cgroup namespaces (it cannot see or signal the
-  worker), no capabilities, ``no_new_privs``, a cleared environment, and a user that
+  worker), a new session keyring, the seccomp filter of
+  :mod:`~adaptive_audit.grading.syscalls` (no key calls, no ptrace, no mounts or new
+  namespaces), no capabilities, ``no_new_privs``, a cleared environment, and a user that
   is not root: when the grader runs as root, the kernel runs as a dedicated
   unprivileged uid per job slot (:data:`KERNEL_UID_BASE` + slot) through ``setpriv``;
   otherwise as the grader's own uid in a new user namespace.
@@ -35,7 +37,10 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from adaptive_audit.grading.syscalls import SECCOMP_FD, filter_available, write_filter
+
 __all__ = ["sandbox_available", "worker_command", "kernel_command", "stage_student_package",
+           "helper_stage",
            "package_directory", "instructor_directories", "KERNEL_UID_BASE",
            "STAGE_EXCLUDES", "KERNEL_HOME"]
 
@@ -109,20 +114,44 @@ def sandbox_available() -> tuple[bool, str]:
         return False, "bubblewrap (bwrap) is not installed"
     if _is_root() and shutil.which("setpriv") is None:
         return False, "setpriv (util-linux) is not installed; it drops root in the sandbox"
+    filtering, why = filter_available()
+    if not filtering:
+        return False, why
     import tempfile
 
+    from adaptive_audit.grading.confine import Limits, settings_json
+
     with tempfile.TemporaryDirectory() as folder:
-        probe = worker_command(kernel_command(["/usr/bin/true"], stage=None,
-                                              runtime=Path(folder), slot=0, tmpfs_mb=16))
+        settings = Path(folder, "confine.json")
+        settings.write_text(settings_json(Limits(memory_mb=2048), None, clean_environment=True,
+                                          seccomp=str(write_filter(Path(folder, "filter")))))
+        probe = worker_command([sys.executable, "-m", "adaptive_audit.grading.confine",
+                                str(settings), "--", *kernel_command(
+                                    [sys.executable, "-I", "-S", "-c", _PROBE], stage=None,
+                                    runtime=Path(folder), slot=0, tmpfs_mb=16)])
         try:
             result = subprocess.run(probe, capture_output=True, text=True, timeout=30)
         except (OSError, subprocess.TimeoutExpired) as error:
             return False, f"bubblewrap cannot run here: {error}"
+    if result.returncode == 3:
+        return False, "the sandbox's seccomp filter did not refuse keyctl"
     if result.returncode != 0:
         return False, f"bubblewrap cannot run here: {result.stderr.strip()[:200]}"
     version = subprocess.run([program, "--version"], capture_output=True, text=True,
                              timeout=30).stdout.strip()
     return True, version or "bubblewrap"
+
+
+#: What the probe runs in the sandbox: exit 3 if the key store answers (no filter).
+_PROBE = """
+import ctypes, sys
+libc = ctypes.CDLL(None, use_errno=True)
+libc.syscall.restype = ctypes.c_long
+number = {"x86_64": 250, "aarch64": 219}.get(__import__("platform").machine(), -1)
+if number >= 0 and libc.syscall(ctypes.c_long(number), ctypes.c_long(0),
+                                ctypes.c_long(-3), ctypes.c_long(0)) >= 0:
+    sys.exit(3)
+"""
 
 
 def worker_command(argv: Sequence[str]) -> list[str]:
@@ -165,8 +194,8 @@ def _python_roots() -> list[Path]:
     return [r for r in kept if not r.is_relative_to("/usr")]
 
 
-def kernel_command(argv: Sequence[str], *, stage: Path | None, runtime: Path, slot: int,
-                   tmpfs_mb: int) -> list[str]:
+def kernel_command(argv: Sequence[str], *, stage: Path | None, runtime: Path | None,
+                   slot: int, tmpfs_mb: int) -> list[str]:
     """``argv`` (the kernel) in the whitelist sandbox described in the module docstring.
 
     Parameters
@@ -176,12 +205,16 @@ def kernel_command(argv: Sequence[str], *, stage: Path | None, runtime: Path, sl
     stage : Path or None
         The student-facing package (from :func:`stage_student_package`), bound over
         the installed package's folder; ``None`` binds no package (the probe).
-    runtime : Path
-        The folder of the job's connection file, bound read-only.
+    runtime : Path or None
+        The folder of the job's connection file, bound read-only (``None``: none).
     slot : int
         The job slot: the kernel's uid is ``KERNEL_UID_BASE + slot`` under root.
     tmpfs_mb : int
         Size of the kernel's writable tmpfs [MiB].
+
+    The command reads the seccomp filter of :mod:`~adaptive_audit.grading.syscalls`
+    from descriptor :data:`~adaptive_audit.grading.syscalls.SECCOMP_FD`, which the
+    confining launcher (:mod:`~adaptive_audit.grading.confine`) opens.
     """
     binds: list[tuple[str, Path, Path]] = []
     for name in _SYSTEM:
@@ -190,7 +223,8 @@ def kernel_command(argv: Sequence[str], *, stage: Path | None, runtime: Path, sl
             binds.append(("--ro-bind", path.resolve(), path))
     for root in _python_roots():
         binds.append(("--ro-bind", root, root))
-    binds.append(("--ro-bind", runtime.resolve(), runtime.resolve()))
+    if runtime is not None:
+        binds.append(("--ro-bind", runtime.resolve(), runtime.resolve()))
     if stage is not None:
         binds.append(("--ro-bind", stage.resolve(), package_directory()))
     # the instructor's package, where an environment the kernel reads holds it
@@ -218,7 +252,8 @@ def kernel_command(argv: Sequence[str], *, stage: Path | None, runtime: Path, sl
     # the root's folders belong to the kernel's uid in a user namespace: make it read-only
     command += ["--dev", "/dev", "--proc", "/proc", "--remount-ro", "/",
                 "--unshare-pid", "--unshare-ipc", "--unshare-uts", "--unshare-cgroup-try",
-                "--die-with-parent", "--new-session", "--clearenv", "--chdir", KERNEL_HOME]
+                "--die-with-parent", "--new-session", "--clearenv", "--chdir", KERNEL_HOME,
+                "--seccomp", str(SECCOMP_FD)]
     # no MPLBACKEND: the kernel's inline backend makes the figures the feedback shows
     environment = {"PATH": "/usr/bin:/bin", "HOME": KERNEL_HOME, "TMPDIR": KERNEL_HOME,
                    "MPLCONFIGDIR": f"{KERNEL_HOME}/.matplotlib",
@@ -239,11 +274,39 @@ def kernel_command(argv: Sequence[str], *, stage: Path | None, runtime: Path, sl
     return command + list(argv)
 
 
+def helper_stage(stage: Path) -> Path:
+    """The helpers-only package staged beside the student package ``stage``
+    (:func:`stage_student_package` makes both): what a call process of an answer to
+    implement finds as ``adaptive_audit`` (see :mod:`~adaptive_audit.grading.calls`)."""
+    return stage.parent / "helpers" / "adaptive_audit"
+
+
+def _stage_helpers(source: Path, target: Path) -> None:
+    """Copy only :data:`~adaptive_audit.exercises.extraction.STUDENT_HELPERS` (and the
+    packages that hold them) from ``source`` to ``target``; the root ``__init__.py``
+    becomes an empty one, since the real one imports the whole library."""
+    from adaptive_audit.exercises.extraction import STUDENT_HELPERS
+
+    for name in STUDENT_HELPERS:
+        destination = target / name
+        destination.parent.mkdir(parents=True, exist_ok=True)
+        if name == "__init__.py":
+            destination.write_text('"""adaptive_audit: only the helpers a student\'s code may '
+                                   'call."""\n', encoding="utf-8")
+        else:
+            shutil.copyfile(source / name, destination)
+        for folder in destination.relative_to(target).parents:
+            package = target / folder / "__init__.py"
+            if not package.exists():
+                shutil.copyfile(source / folder / "__init__.py", package)
+
+
 def stage_student_package(destination: Path) -> Path:
     """Copy the installed package without :data:`STAGE_EXCLUDES` into ``destination``.
 
     Returns the staged package folder, world-readable (the kernel's uid is not the
-    grader's).  Compiled files are left out too.
+    grader's).  Compiled files are left out too.  The helpers-only package of the
+    call processes is staged beside it (:func:`helper_stage`).
     """
     source = package_directory()
     target = destination / "adaptive_audit"
@@ -254,7 +317,9 @@ def stage_student_package(destination: Path) -> Path:
                 or Path(folder, n) in excluded]
 
     shutil.copytree(source, target, ignore=ignore, symlinks=False)
-    for path in [target, *target.rglob("*")]:
+    helpers = helper_stage(target)
+    _stage_helpers(source, helpers)
+    for path in [target, *target.rglob("*"), helpers.parent, *helpers.parent.rglob("*")]:
         path.chmod(0o755 if path.is_dir() else 0o644)
     destination.chmod(0o755)
     return target

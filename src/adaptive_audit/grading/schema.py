@@ -99,7 +99,7 @@ def _function(entry: dict[str, Any], calls: dict[str, list[Any]]) -> dict[str, A
             kept[check_id] = got
         elif isinstance(got, list) and len(got) == len(inputs):
             kept[check_id] = [
-                {"status": "error", "value": str(g.get("value"))[:300]}
+                {"status": "error", "value": str(g.get("value"))[:300], **_library(g)}
                 if isinstance(g, dict) and g.get("status") == "error" else
                 {**_value(g), **_library(g)} for g in got]
         else:

@@ -36,8 +36,9 @@ MAX_FIGURES = 12
 MAX_FIGURE_BYTES = 2_000_000
 #: A kernel message larger than this is dropped by the client's sockets [bytes].
 MAX_MESSAGE_BYTES = 16_000_000
-#: Largest answers payload read back [characters].
-MAX_ANSWERS_CHARS = 2_000_000
+#: Largest answers payload read back [characters]: plain values, and the functions
+#: copied out by value (at most ``extraction.MAX_PICKLE_BYTES`` each).
+MAX_ANSWERS_CHARS = 12_000_000
 #: The display type the extraction cell answers with.
 ANSWERS_MIME = "text/x-adaptive-audit-answers"
 
@@ -157,9 +158,11 @@ def run(job: Path) -> dict[str, Any]:
 
     request = json.loads((job / "request.json").read_text(encoding="utf-8"))
     notebook = nbformat.read(job / "submission.ipynb", as_version=4)
+    # the kernel is asked for the answers' names and kinds only: no check's inputs
+    asked = {number: {"answers": problem["answers"], "export_functions": True, "calls": {}}
+             for number, problem in request["problems"].items()}
     notebook.cells.append(nbformat.v4.new_code_cell(_EXTRACTION.format(
-        source=request["extraction"], request=json.dumps(request["problems"]),
-        mime=ANSWERS_MIME)))
+        source=request["extraction"], request=json.dumps(asked), mime=ANSWERS_MIME)))
     limits = Limits(**request["limits"])
     cgroup = Cgroup(**request["cgroup"]) if request.get("cgroup") else None
     manager_class = _kernel_manager_class()
@@ -167,7 +170,8 @@ def run(job: Path) -> dict[str, Any]:
     # in the folder the sandbox binds read-only for the kernel, and nothing else there
     manager.connection_file = str(Path(request["runtime"]) / "kernel.json")
     sandboxed = request["sandboxed"]
-    (job / "confine.json").write_text(settings_json(limits, cgroup, clean_environment=sandboxed),
+    (job / "confine.json").write_text(settings_json(limits, cgroup, clean_environment=sandboxed,
+                                                    seccomp=request.get("seccomp")),
                                       encoding="utf-8")
     manager.wrapper = [sys.executable, "-m", "adaptive_audit.grading.confine",
                        str(job / "confine.json"), "--", *request["kernel_wrapper"]]
@@ -213,20 +217,51 @@ def run(job: Path) -> dict[str, Any]:
             watchdog.stopped.set()
     extraction = notebook.cells.pop()  # the extraction cell is not the student's
     figures, truncated = _trim(notebook)
-    oom = cgroup.oom_kills() if cgroup is not None else 0
-    if (watchdog is not None and watchdog.fired) or oom or memory_errors:
-        status, message = "memory", f"the notebook used more than {limits.memory_mb} MiB"
     answers_text = None
-    if status == "executed":
+    if status == "executed" and not memory_errors:
         for output in extraction.get("outputs", []):
             data = output.get("data") or {}
             if isinstance(data.get(ANSWERS_MIME), str):
                 answers_text = data[ANSWERS_MIME][:MAX_ANSWERS_CHARS + 1]
         if answers_text is None:
             status, message = "extraction-failed", "the answers could not be read back"
+        else:
+            answers_text = _call_functions(answers_text, request, job, cgroup)
+    oom = cgroup.oom_kills() if cgroup is not None else 0
+    if (watchdog is not None and watchdog.fired) or oom or memory_errors:
+        status, message = "memory", f"the notebook used more than {limits.memory_mb} MiB"
+        answers_text = None
     return {"status": status, "message": message, "cell_errors": errors[:50],
             "figures": figures, "truncated": truncated or client.truncated,
             "answers_text": answers_text, "seconds": time.perf_counter() - started}
+
+
+def _call_functions(answers_text: str, request: dict[str, Any], job: Path,
+                    cgroup: Any) -> str:
+    """The kernel's answers with every function called on its checks' inputs, each in
+    a call process of its own (:mod:`~adaptive_audit.grading.calls`), once the kernel
+    and everything it started are gone."""
+    from adaptive_audit.grading.calls import call_answers
+
+    try:
+        data = json.loads(answers_text)
+    except (ValueError, RecursionError):
+        return answers_text  # the schema refuses it
+    if cgroup is not None:  # nothing of the kernel's may outlive it into the calls
+        from adaptive_audit.grading.confine import kill_tree
+
+        for pid in cgroup.pids():
+            kill_tree(pid)
+    wrappers = request.get("call_wrappers") or {}
+    confining = [sys.executable, "-m", "adaptive_audit.grading.confine",
+                 str(job / "confine.json"), "--"]
+
+    def argv_for(implement: bool) -> list[str]:
+        return [*confining, *wrappers.get("helpers" if implement else "library", [])]
+
+    data = call_answers(data, request["problems"], argv_for=argv_for,
+                        extraction=request["extraction"], seconds=request["cell_timeout"])
+    return json.dumps(data)
 
 
 def main(argv: list[str] | None = None) -> int:
