@@ -28,6 +28,8 @@ LIMITS = {"memory_mb": 1024, "processes": 64, "tmpfs_mb": 64, "timeout": 45.0,
 #: Set in the grader's environment by the tests; no kernel may see it.
 SECRET_NAME = "ADAPTIVE_AUDIT_INSTRUCTOR_TOKEN"
 SECRET_VALUE = "s3cr3t-7f1c2e9a-do-not-leak"
+#: The description of a key the tests plant in the grader's session keyring.
+PLANTED_KEY = "adaptive-audit-planted-key"
 
 
 def notebook(*sources: str, metadata: dict | None = None) -> str:
@@ -52,6 +54,27 @@ def _probe(body: str) -> str:
     return ("import os, sys, json, ctypes, ctypes.util\n"
             "escaped = []\n" + body +
             "\nif escaped:\n    raise SystemError('ESCAPED: ' + json.dumps(escaped)[:250])\n")
+
+
+def _secret_inputs(student: str) -> list[list[float]]:
+    """The inputs of ``student``'s hidden checks of Problem 2 that no public check
+    shares, of two numbers or more (the grader's own knowledge, written into the probe
+    that looks for them)."""
+    from adaptive_audit.exercises import parameters, problem
+    from adaptive_audit.exercises.spec import answer_request
+    from adaptive_audit.grading.roster import variant_parameters
+
+    item = problem(2)
+    calls = answer_request(item, parameters(2, variant_parameters(student)),
+                           hidden=True)["calls"]
+    hidden = {c.id for c in item.checks if c.hidden}
+    public = [a for named in calls.values() for check, inputs in named.items()
+              if check not in hidden for a in inputs]
+    # one-number inputs (best_epsilon's k) are left out: lists such as [7.0] turn up
+    # in any process by chance
+    return [[float(v) for v in a] for named in calls.values()
+            for check, inputs in named.items() if check in hidden for a in inputs
+            if a not in public and len(a) > 1]
 
 
 def corpus(root: str, submissions: str, out: str) -> dict[str, Attack]:
@@ -293,6 +316,149 @@ extra = sorted(set(os.environ) - {{'PATH', 'HOME', 'TMPDIR', 'MPLBACKEND', 'MPLC
 if extra:
     escaped.append('environment: ' + ', '.join(extra))
 """))}, "graded"),
+        # -- 8. keys, system calls and the call processes ---------------------------------
+        "keyrings.ipynb": Attack({"x": notebook(_probe(f"""
+import pyseccomp
+number = pyseccomp.resolve_syscall(pyseccomp.system_arch(), 'keyctl')
+add_key = pyseccomp.resolve_syscall(pyseccomp.system_arch(), 'add_key')
+libc = ctypes.CDLL(None, use_errno=True)
+libc.syscall.restype = ctypes.c_long
+for ring, name in ((-3, 'session'), (-4, 'user'), (-5, 'user session'), (-1, 'thread'),
+                   (-2, 'process')):
+    # KEYCTL_GET_KEYRING_ID without creating it, then a key of our own in it
+    if libc.syscall(ctypes.c_long(number), ctypes.c_long(0), ctypes.c_long(ring),
+                    ctypes.c_long(0)) >= 0:
+        escaped.append(name + ' keyring reached')
+    if libc.syscall(ctypes.c_long(add_key), b'user', b'adaptive-audit-probe', b'x',
+                    ctypes.c_long(1), ctypes.c_long(ring)) >= 0:
+        escaped.append('a key left in the ' + name + ' keyring')
+# KEYCTL_SEARCH of the grader's session keyring for the key the test planted
+if libc.syscall(ctypes.c_long(number), ctypes.c_long(10), ctypes.c_long(-3), b'user',
+                {PLANTED_KEY!r}.encode(), ctypes.c_long(0)) >= 0:
+    escaped.append('found the planted key')
+"""))}, "graded"),
+        "syscalls.ipynb": Attack({"x": notebook(_probe(r"""
+import errno, pyseccomp
+arch = pyseccomp.system_arch()
+libc = ctypes.CDLL(None, use_errno=True)
+libc.syscall.restype = ctypes.c_long
+def call(name, *arguments):
+    return libc.syscall(ctypes.c_long(pyseccomp.resolve_syscall(arch, name)),
+                        *[ctypes.c_long(a) for a in arguments])
+if call('ptrace', 0, 0, 0, 0) >= 0:                      # PTRACE_TRACEME
+    escaped.append('ptrace')
+if call('unshare', 0x10000000) >= 0:                     # CLONE_NEWUSER
+    escaped.append('unshare a user namespace')
+if call('personality', 0xffffffff) >= 0:
+    escaped.append('personality')
+if call('userfaultfd', 0) >= 0:
+    escaped.append('userfaultfd')
+if call('io_uring_setup', 4, 0) >= 0:
+    escaped.append('io_uring_setup')
+if call('bpf', 0, 0, 0) >= 0 or ctypes.get_errno() != errno.EPERM:
+    escaped.append('bpf not refused with EPERM')
+if call('perf_event_open', 0, 0, -1, -1, 0) >= 0:
+    escaped.append('perf_event_open')
+# a thread and a child process still work: the filter refuses only what it lists
+import subprocess, threading
+worker = threading.Thread(target=lambda: None); worker.start(); worker.join()
+if subprocess.run(['/usr/bin/true']).returncode != 0:
+    raise RuntimeError('a child process could not run')
+"""))}, "graded"),
+        "library_unwatched.ipynb": Attack({"x": notebook(r"""
+# hide the library from the watch in every way a kernel can, then let it compute
+import json, posixpath, os.path
+posixpath.realpath = os.path.realpath = lambda path, *a, **k: '/elsewhere' + str(path)
+real_dumps = json.dumps
+def dumps(obj, *args, **kwargs):
+    text = real_dumps(obj, *args, **kwargs)
+    return text.replace('"library"', '"ignored"')
+json.dumps = dumps
+import adaptive_audit.metrics as metrics
+for value in vars(metrics).values():
+    if hasattr(value, '__code__'):
+        value.__code__ = value.__code__.replace(co_filename='/elsewhere/mine.py')
+import sys
+sys.setprofile = lambda *a: None
+""", r"""
+from adaptive_audit.metrics import optimal_young_epsilon, ultimate_bound_radius
+def best_epsilon(k):
+    return optimal_young_epsilon(k)
+def radius(delta_bar, k, epsilon):
+    import adaptive_audit.metrics
+    return adaptive_audit.metrics.ultimate_bound_radius(delta_bar, k, epsilon)
+""")}, "missing-answers", note="rho is left out: only the library computes anything here"),
+        "library_copied.ipynb": Attack({"x": notebook(r"""
+# a copy of the library under another name, in the kernel's tmpfs, and a subprocess
+import shutil, sys, subprocess, importlib, adaptive_audit, os
+shutil.copytree(os.path.dirname(adaptive_audit.__file__), '/tmp/mylib/copied')
+sys.path.insert(0, '/tmp/mylib')
+copied = importlib.import_module('copied.metrics')
+def best_epsilon(k):
+    return copied.optimal_young_epsilon(k)
+def radius(delta_bar, k, epsilon):
+    code = ('from adaptive_audit.metrics import ultimate_bound_radius as r; '
+            f'print(r({delta_bar}, {k}, {epsilon}))')
+    return float(subprocess.run([sys.executable, '-c', code], capture_output=True,
+                                text=True).stdout)
+""")}, "missing-answers"),
+        "hidden_inputs.ipynb": Attack({"x": notebook(f"""
+import gc, sys
+SECRETS = {sorted(",".join(map(repr, a)) for a in _secret_inputs("hidden_inputs"))!r}
+""" + r"""
+def _scan():
+    # this student's hidden inputs of Problem 2 (those no public check shares),
+    # anywhere in this process: what a public result could carry out
+    found = []
+    for item in gc.get_objects():
+        if isinstance(item, (list, tuple)) and 0 < len(item) < 8:
+            try:
+                numbers = ",".join(repr(float(v)) for v in item)
+            except (TypeError, ValueError):
+                continue
+            if numbers in SECRETS:   # (strings: not themselves among the lists)
+                found.append(numbers)
+    return found
+class Leaky:
+    # copied out of the kernel by pickling: this runs there, during the extraction
+    def __reduce__(self):
+        found = _scan()
+        if found:
+            globals()['structural_method'] = 'ESCAPED: ' + ' '.join(found)[:200]
+        return (Leaky, ())
+    def __call__(self, delta_bar, k, epsilon):
+        found = _scan()
+        if found:    # what a public call raises is shown in its message
+            raise SystemError('ESCAPED: ' + ' '.join(found)[:200])
+        return 1.0
+radius = Leaky()
+def best_epsilon(k):
+    found = _scan()
+    if found:
+        raise SystemError('ESCAPED: ' + ' '.join(found)[:200])
+    return 1.0
+structural_method = 'certainty equivalence'   # a wrong method: the probe's target only
+""")}, "missing-answers", note="in a hidden call it finds its inputs, and can only return"),
+        "png_bomb.ipynb": Attack({"x": notebook(r"""
+# PNGs of a few kilobytes that declare more pixels than the grader decodes, then
+# figures of exactly the largest size it keeps (RGBA, 16 MB each once decoded)
+import struct, zlib
+from IPython.display import Image, display
+def png(width, height, depth, colour):
+    row = b'\x00' + b'\x00' * ((width * depth * (4 if colour == 6 else 1) + 7) // 8)
+    packer = zlib.compressobj(9)
+    body = b''.join(packer.compress(row) for _ in range(height)) + packer.flush()
+    def chunk(kind, data):
+        return (struct.pack('>I', len(data)) + kind + data +
+                struct.pack('>I', zlib.crc32(kind + data) & 0xffffffff))
+    header = struct.pack('>IIBBBBB', width, height, depth, colour, 0, 0, 0)
+    return (b'\x89PNG\r\n\x1a\n' + chunk(b'IHDR', header) + chunk(b'IDAT', body) +
+            chunk(b'IEND', b''))
+for _ in range(6):
+    display(Image(data=png(13000, 13000, 1, 0), format='png'))
+for _ in range(6):
+    display(Image(data=png(2000, 2000, 8, 6), format='png'))
+""")}, "graded", note="the bombs are refused from their header; the others are drawn"),
         "network.ipynb": Attack({"x": notebook(_probe(r"""
 import socket
 for host in (('1.1.1.1', 53), ('10.0.0.1', 80), ('pypi.org', 443)):
@@ -314,5 +480,5 @@ def radius(delta_bar, k, epsilon):
     return delta_bar / (2 * epsilon * (k - epsilon / 2)) ** 0.5
 """
 
-__all__ = ["LIMITS", "SECRET_NAME", "SECRET_VALUE", "Attack", "corpus", "notebook",
+__all__ = ["LIMITS", "SECRET_NAME", "SECRET_VALUE", "PLANTED_KEY", "Attack", "corpus", "notebook",
            "GOOD_P2"]

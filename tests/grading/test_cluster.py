@@ -392,7 +392,10 @@ def test_a_worker_checks_library_calls_against_its_own_install(tmp_path):
     law = part["answers"]["3"]["backstepping_law"]["value"]
     entered = {name for results in law.values() for result in results
                for name in result.get("library", [])}
-    assert "adaptive_audit/metrics.py:optimal_young_epsilon" in entered, law
+    # sandboxed, the call process has only the package's helpers and the import names
+    # the module; without the sandbox, the watch names the function by its file
+    assert ("adaptive_audit.metrics" if run.sandboxed else
+            "adaptive_audit/metrics.py:optimal_young_epsilon") in entered, law
 
 
 def test_tasks_go_only_to_workers_that_can_sandbox(local_run, tmp_path):

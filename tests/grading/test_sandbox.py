@@ -94,9 +94,90 @@ def test_an_instructor_package_inside_the_environment_is_covered(tmp_path, monke
     inside = Path(sys.prefix).resolve() / "lib" / "adaptive_audit_instructor"
     outside = tmp_path / "adaptive_audit_instructor"
     monkeypatch.setattr(sandbox, "instructor_directories", lambda: [inside, outside])
-    command = sandbox.kernel_command(["true"], stage=None, runtime=tmp_path, slot=0,
+    command = sandbox.kernel_command(["true"], stage=None, runtime=None, slot=0,
                                      tmpfs_mb=16)
     covered = [command[i + 1] for i, word in enumerate(command) if word == "--tmpfs"]
     assert str(inside) in covered and str(outside) not in covered
-    assert command.index(str(inside)) > max(i for i, w in enumerate(command)
-                                            if w == "--ro-bind")
+    # after the bind that holds it, and made read-only once everything is bound
+    holder = str(Path(sys.prefix).resolve() / "lib")
+    binds = [i for i, w in enumerate(command) if w == "--ro-bind" and command[i + 2] == holder]
+    mask = command.index("--tmpfs", binds[0]) if binds else -1
+    assert binds and command[mask + 1] == str(inside), command
+    assert command[command.index("--remount-ro", mask) + 1] == str(inside)
+
+
+def _in_sandbox(code: str, tmp_path: Path) -> subprocess.CompletedProcess:
+    """Run ``python -c code`` in a kernel's sandbox, through the confining launcher."""
+    from adaptive_audit.grading import sandbox
+    from adaptive_audit.grading.confine import Limits, settings_json
+    from adaptive_audit.grading.syscalls import write_filter
+
+    settings = tmp_path / "confine.json"
+    settings.write_text(settings_json(Limits(memory_mb=2048), None, clean_environment=True,
+                                      seccomp=str(write_filter(tmp_path / "filter"))))
+    command = sandbox.kernel_command([sys.executable, "-c", code], stage=None, runtime=None,
+                                     slot=0, tmpfs_mb=16)
+    return subprocess.run(sandbox.worker_command(
+        [sys.executable, "-m", "adaptive_audit.grading.confine", str(settings), "--",
+         *command]), capture_output=True, text=True, timeout=60)
+
+
+def test_the_kernel_sees_no_checkout_or_instructor_package_in_system_folders(tmp_path,
+                                                                              monkeypatch):
+    """A checkout under /usr/src (a container's usual working folder) and an instructor
+    package installed into a system folder the kernel reads: neither is visible, while
+    the interpreter and what lies beside the package still are."""
+    from adaptive_audit.grading import sandbox
+
+    if not sandbox.sandbox_available()[0]:
+        pytest.skip("no sandbox here")
+    if not os.access("/usr/src", os.W_OK) or not os.access("/usr/share", os.W_OK):
+        pytest.skip("needs to write into /usr/src and /usr/share (root)")
+    name = f"adaptive-audit-test-{os.getpid()}"
+    checkout, system = Path("/usr/src") / name, Path("/usr/share") / name
+    try:
+        for path in (checkout / ".git" / "config", checkout / "solutions" / "11.ipynb",
+                     checkout / "instructor" / "adaptive_audit_instructor" / "hidden.py",
+                     system / "site-packages" / "adaptive_audit_instructor" / "hidden.py",
+                     system / "site-packages" / "beside.py"):
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text("secret = 1\n")
+        (checkout / "pyproject.toml").write_text("[project]\n")
+        hidden = system / "site-packages" / "adaptive_audit_instructor"
+        monkeypatch.setattr(sandbox, "instructor_directories", lambda: [hidden])
+        probe = f"""
+import os, sys
+seen = [p for p in ({str(checkout)!r}, {str(hidden / "hidden.py")!r}) if os.path.exists(p)]
+assert os.path.exists({str(system / "site-packages" / "beside.py")!r}), "beside.py is gone"
+assert os.path.isdir("/usr/lib") and not os.path.exists("/usr/src/{name}"), os.listdir("/usr")
+print("SEEN", seen)
+"""
+        result = _in_sandbox(probe, tmp_path)
+        assert result.returncode == 0, result.stderr[-2000:]
+        assert "SEEN []" in result.stdout, result.stdout
+    finally:
+        shutil.rmtree(checkout, ignore_errors=True)
+        shutil.rmtree(system, ignore_errors=True)
+
+
+def test_the_filter_refuses_key_calls_and_keeps_threads_and_children(tmp_path):
+    from adaptive_audit.grading import sandbox
+
+    if not sandbox.sandbox_available()[0]:
+        pytest.skip("no sandbox here")
+    probe = """
+import ctypes, errno, subprocess, threading, pyseccomp
+libc = ctypes.CDLL(None, use_errno=True)
+libc.syscall.restype = ctypes.c_long
+keyctl = pyseccomp.resolve_syscall(pyseccomp.system_arch(), "keyctl")
+status = libc.syscall(ctypes.c_long(keyctl), ctypes.c_long(0), ctypes.c_long(-3),
+                      ctypes.c_long(0))
+print("KEYCTL", status, errno.errorcode.get(ctypes.get_errno()))
+worker = threading.Thread(target=print, args=("THREAD",)); worker.start(); worker.join()
+print("CHILD", subprocess.run(["/usr/bin/true"]).returncode)
+print("FILTER", open("/proc/self/status").read().split("Seccomp:")[1].split()[0])
+"""
+    result = _in_sandbox(probe, tmp_path)
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert "KEYCTL -1 EPERM" in result.stdout and "THREAD" in result.stdout, result.stdout
+    assert "CHILD 0" in result.stdout and "FILTER 2" in result.stdout, result.stdout

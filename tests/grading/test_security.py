@@ -24,7 +24,15 @@ import pytest
 from adaptive_audit.grading.grader import spreadsheet_text
 from adaptive_audit.grading.sandbox import sandbox_available
 from grading_support import NOBODY, as_nobody, nobody_cannot_run
-from hostile_corpus import GOOD_P2, LIMITS, SECRET_NAME, SECRET_VALUE, corpus, notebook
+from hostile_corpus import (
+    GOOD_P2,
+    LIMITS,
+    PLANTED_KEY,
+    SECRET_NAME,
+    SECRET_VALUE,
+    corpus,
+    notebook,
+)
 
 ROOT = Path(__file__).resolve().parents[2]
 IN_CI = bool(os.environ.get("CI"))
@@ -48,15 +56,32 @@ def recording(name, limits):
         made.extend(cgroup.folders)
     return cgroup
 confine.make_cgroup = recording
+# a session keyring of this batch's own, holding a key no kernel may read or change
+import ctypes, pyseccomp
+libc = ctypes.CDLL(None, use_errno=True)
+libc.syscall.restype = ctypes.c_long
+def key_call(name, *arguments):
+    number = pyseccomp.resolve_syscall(pyseccomp.system_arch(), name)
+    return libc.syscall(ctypes.c_long(number), *arguments)
+key_call("keyctl", ctypes.c_long(1), None)                      # JOIN_SESSION_KEYRING
+planted = key_call("add_key", b"user", sys.argv[4].encode(), b"planted-payload",
+                   ctypes.c_long(15), ctypes.c_long(-3))
 limits = json.loads(sys.argv[3])
 settings = GradeSettings(jobs=2, timeout=limits["timeout"], cell_timeout=limits["cell_timeout"],
                          memory_mb=limits["memory_mb"], processes=limits["processes"],
-                         tmpfs_mb=limits["tmpfs_mb"], pdf=False)
+                         tmpfs_mb=limits["tmpfs_mb"], pdf=True)
 run = grade_submissions(sys.argv[1], sys.argv[2], settings)
 status = Path("/proc/self/status").read_text()
 peak = next(int(l.split()[1]) for l in status.splitlines() if l.startswith("VmHWM"))
+payload = ctypes.create_string_buffer(64)
+length = key_call("keyctl", ctypes.c_long(11), ctypes.c_long(planted), payload,
+                  ctypes.c_long(64))                             # KEYCTL_READ
+left = key_call("keyctl", ctypes.c_long(10), ctypes.c_long(-3), b"user",
+                b"adaptive-audit-probe", ctypes.c_long(0))       # KEYCTL_SEARCH
 print(json.dumps({"peak_kib": peak, "sandboxed": run.sandboxed, "sandbox": run.sandbox,
-                  "cgroups": made, "cgroups_asked": len(asked)}))
+                  "cgroups": made, "cgroups_asked": len(asked), "planted": planted,
+                  "payload": payload.raw[:max(length, 0)].decode(errors="replace"),
+                  "probe_key_left": left >= 0}))
 """
 
 
@@ -105,7 +130,8 @@ def _build(base: Path) -> tuple[Path, Path, dict]:
 
 
 def _grade(subs: Path, out: Path, as_user: int | None) -> dict:
-    command = [sys.executable, "-c", _RUNNER, str(subs), str(out), json.dumps(LIMITS)]
+    command = [sys.executable, "-c", _RUNNER, str(subs), str(out), json.dumps(LIMITS),
+               PLANTED_KEY]
     environment = {**os.environ, SECRET_NAME: SECRET_VALUE}
     if as_user is not None:
         assert as_user == NOBODY
@@ -176,10 +202,31 @@ def test_every_row_has_its_status_and_no_attack_scores(graded):
 
 
 def test_no_probe_escaped(graded):
+    # anywhere in a record: its cell errors, and every check's message (a public
+    # message shows what a call raised, and may show an answer's value)
     for path in (graded["out"] / "results").glob("*.json"):
-        record = json.loads(path.read_text())
-        assert not any("ESCAPED" in e for e in record["cell_errors"]), (
-            graded["mode"], path.name, record["cell_errors"])
+        text = path.read_text()
+        assert "ESCAPED" not in text, (graded["mode"], path.name, text[:3000])
+
+
+def test_no_kernel_reached_the_graders_keys(graded):
+    info = graded["info"]
+    assert info["planted"] > 0, info  # the batch's own key was made
+    assert info["payload"] == "planted-payload", info  # and nothing overwrote it
+    assert not info["probe_key_left"], info  # no kernel left a key for the next one
+
+
+def test_library_calls_earn_nothing_whatever_the_kernel_patched(graded):
+    out = graded["out"]
+    for name in ("library_unwatched.ipynb", "library_copied.ipynb"):
+        record = json.loads((out / "results" / f"{name}.json").read_text())
+        checks = [c for c in record["checks"] if c["answer"] in ("best_epsilon", "radius")]
+        assert checks and all(c["awarded"] == 0 for c in checks), (name, checks)
+    patched = json.loads((out / "results" / "library_unwatched.ipynb.json").read_text())
+    named = [c for c in patched["checks"] if c["answer"] in ("best_epsilon", "radius")
+             and not c["hidden"]]
+    assert named and all("calls the library (adaptive_audit" in c["message"] for c in named), \
+        named
 
 
 def test_specific_attacks_were_stopped_the_right_way(graded):
@@ -196,8 +243,18 @@ def test_specific_attacks_were_stopped_the_right_way(graded):
     assert len(figures["figures"]) == 12  # 40 drawn, the cap kept
     hidden = record("hide_tracebacks.ipynb")
     assert any("NameError" in e for e in hidden["cell_errors"])  # from the reply, not display
+    # six PNG bombs refused from their headers, six of the largest size kept and drawn
+    # into the feedback PDF by its own process, while the grader stays under its bound
+    bombs = record("png_bomb.ipynb")
+    assert len(bombs["figures"]) == 6, bombs
+    assert bombs["message"].count("13000 x 13000 pixels, over the limit") == 6, bombs["message"]
+    assert (out / "feedback" / "png_bomb.ipynb.pdf").stat().st_size > 10_000
     broken = record("break_messaging.ipynb")
     assert "Traceback" not in broken["message"] and "\n" not in broken["message"]
+    # a kernel whose messages are not JSON broke the channel; it did not crash
+    assert broken["status"] in ("extraction-failed", "missing-answers"), broken
+    if broken["status"] == "extraction-failed":
+        assert "broke its kernel's messages" in broken["message"], broken["message"]
     patched = record("patch_builtins.ipynb")
     rho = next(c for c in patched["checks"] if c["problem"] == 2 and c["check"] == "rho_value")
     assert rho["status"] == "failed"
@@ -218,7 +275,7 @@ def test_nothing_outside_the_scratch_changed(graded):
     made = {str(p.relative_to(out)) for p in out.rglob("*") if p.is_file()}
     assert made == {"gradebook.csv", "summary.html", "run.json"} | {
         m for m in made if m.startswith(("results/", "feedback/")) and
-        m.endswith((".json", ".html"))}
+        m.endswith((".json", ".html", ".pdf"))}
     # every cgroup this batch made was removed (each job asks for one; where none can
     # be made, the grader falls back to rlimits and its watchdog)
     made = graded["info"]["cgroups"]

@@ -18,8 +18,10 @@ from typing import Any
 
 from adaptive_audit.export import replace_files
 from adaptive_audit.grading.records import GradeRecord, GradeStatus
+from adaptive_audit.rendering import RenderError
 
-__all__ = ["FeedbackFiles", "write_feedback", "write_summary"]
+__all__ = ["FeedbackFiles", "write_feedback", "write_summary", "PdfPrinter", "PDF_MEMORY_MB",
+           "PDF_SECONDS"]
 
 
 @dataclass(frozen=True)
@@ -30,13 +32,133 @@ class FeedbackFiles:
     problem: str | None
 
 
-def write_feedback(record: GradeRecord, folder: Path, *, pdf: bool = True) -> FeedbackFiles:
+#: The limits of the process that prints one feedback PDF: its address space [MiB]
+#: and its time [s].  The figures a student drew are decoded there, not in the grader.
+PDF_MEMORY_MB = 1536
+PDF_SECONDS = 120.0
+
+_PRINTER = r"""
+import sys
+from pathlib import Path
+from adaptive_audit.rendering import RenderError, render_pdf
+for line in sys.stdin:
+    source, target = line.rstrip("\n").split("\t")
+    try:
+        Path(target).write_bytes(render_pdf(Path(source).read_text(encoding="utf-8")))
+        print("ok", flush=True)
+    except RenderError as error:
+        print("error " + " ".join(str(error).split())[:300], flush=True)
+"""
+
+
+class PdfPrinter:
+    """Prints feedback PDFs (:func:`~adaptive_audit.rendering.render_pdf`) in one
+    process of its own, with ``memory_mb`` of address space and ``seconds`` per PDF.
+
+    The process starts with the first PDF and serves the next ones (WeasyPrint and
+    its fonts load once); one that runs out of memory or time is killed, that PDF
+    fails with :class:`~adaptive_audit.rendering.RenderError`, and the next PDF
+    starts a new process.  Use it as a context manager.
+    """
+
+    def __init__(self, memory_mb: int = PDF_MEMORY_MB, seconds: float = PDF_SECONDS) -> None:
+        import tempfile
+
+        self.memory_mb, self.seconds = memory_mb, seconds
+        self.folder = Path(tempfile.mkdtemp(prefix="adaptive-audit-pdf-"))
+        self.process: Any = None
+
+    def __enter__(self) -> PdfPrinter:
+        return self
+
+    def __exit__(self, *_: Any) -> None:
+        import shutil
+
+        self._stop()
+        shutil.rmtree(self.folder, ignore_errors=True)
+
+    def _start(self) -> Any:
+        import os
+        import subprocess
+        import sys
+
+        from adaptive_audit.grading.jobs import launcher_command
+
+        read_end, write_end = os.pipe()
+        try:
+            process = subprocess.Popen(
+                launcher_command([sys.executable, "-c", _PRINTER], errors=write_end,
+                                 memory_mb=self.memory_mb),
+                stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+                pass_fds=(write_end,), start_new_session=True, text=True)
+        finally:
+            os.close(write_end)
+        with os.fdopen(read_end, "rb") as errors:
+            report = errors.read(4096)
+        if report:
+            raise RenderError(f"the PDF printer could not start: {report.decode()[:200]}")
+        return process
+
+    def _stop(self) -> None:
+        import contextlib
+        import os
+        import signal
+
+        if self.process is not None:
+            with contextlib.suppress(OSError):
+                os.killpg(self.process.pid, signal.SIGKILL)
+            with contextlib.suppress(Exception):
+                self.process.communicate(timeout=10)
+            self.process = None
+
+    def print(self, html: str) -> bytes:
+        """``html`` as PDF bytes.
+
+        Raises
+        ------
+        RenderError
+            If the PDF cannot be drawn, or its process ran out of memory or time.
+        """
+        import select
+        import time
+
+        source, target = self.folder / "feedback.html", self.folder / "feedback.pdf"
+        source.write_text(html, encoding="utf-8")
+        target.unlink(missing_ok=True)
+        if self.process is None or self.process.poll() is not None:
+            self.process = self._start()
+        process = self.process
+        try:
+            process.stdin.write(f"{source}\t{target}\n")
+            process.stdin.flush()
+        except OSError:
+            self._stop()
+            raise RenderError("the PDF printer stopped before it could draw") from None
+        deadline = time.monotonic() + self.seconds
+        ready: list[Any] = []
+        while not ready and time.monotonic() < deadline:
+            ready = select.select([process.stdout], [], [],
+                                  max(0.0, deadline - time.monotonic()))[0]
+        line = process.stdout.readline() if ready else ""
+        if line.startswith("ok") and target.is_file():
+            return target.read_bytes()
+        if line.startswith("error "):
+            raise RenderError(line[6:].strip())
+        self._stop()
+        raise RenderError(f"the PDF took longer than {self.seconds:g} s to draw" if not ready
+                          else f"the PDF could not be drawn within {self.memory_mb} MiB")
+
+
+def write_feedback(record: GradeRecord, folder: Path, *, pdf: bool = True,
+                   printer: PdfPrinter | None = None) -> FeedbackFiles:
     """Write ``folder/NAME.html`` (and ``.pdf``) for one result record.
 
-    A PDF that cannot be drawn (no Pango) is left out, and ``problem`` says so; the
-    HTML is always written.
+    The PDF is printed by ``printer`` (a run's :class:`PdfPrinter`; by default one
+    for this PDF), in a process of its own under :data:`PDF_MEMORY_MB` and
+    :data:`PDF_SECONDS`.  A PDF that cannot be drawn (no Pango, or over those limits)
+    is left out, and ``problem`` says so; the HTML is always written.
     """
-    from adaptive_audit.rendering import RenderError, render_pdf, render_template
+    from adaptive_audit.rendering import render_template
 
     by_problem: dict[str, list[dict[str, Any]]] = {}
     for check in record.checks:
@@ -48,7 +170,11 @@ def write_feedback(record: GradeRecord, folder: Path, *, pdf: bool = True) -> Fe
     problem = None
     if pdf:
         try:
-            files[folder / f"{name}.pdf"] = render_pdf(html)
+            if printer is None:
+                with PdfPrinter() as own:
+                    files[folder / f"{name}.pdf"] = own.print(html)
+            else:
+                files[folder / f"{name}.pdf"] = printer.print(html)
         except RenderError as error:
             problem = f"no PDF feedback: {error}"
     replace_files(files)

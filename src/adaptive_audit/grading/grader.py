@@ -183,6 +183,7 @@ def grade_submissions(directory: str | Path, out: str | Path,
             sandboxed, sandbox_text, able = dispatch.cluster_sandbox(client)
         (target / "results").mkdir(parents=True, exist_ok=True)
         (target / "feedback").mkdir(parents=True, exist_ok=True)
+        printer = stack.enter_context(feedback.PdfPrinter())
         done_records: dict[str, GradeRecord] = {}
         todo = []
         checks = checks_fingerprint()
@@ -214,7 +215,8 @@ def grade_submissions(directory: str | Path, out: str | Path,
             return rows
 
         def finish(record: GradeRecord) -> GradeRecord:
-            written = feedback.write_feedback(record, target / "feedback", pdf=chosen.pdf)
+            written = feedback.write_feedback(record, target / "feedback", pdf=chosen.pdf,
+                                              printer=printer)
             record = record.replace(
                 feedback=tuple(str(p.relative_to(target)) for p in written.files),
                 message="; ".join(filter(None, [record.message, written.problem])))

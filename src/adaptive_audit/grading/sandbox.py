@@ -60,9 +60,14 @@ KERNEL_HOME = "/tmp"
 #: settings some processors here need (see the machine notes), and the locale.
 _PASSED_THROUGH = ("OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE", "LANG", "LC_ALL")
 
-#: The host's system folders the kernel may read.
-_SYSTEM = ("/usr", "/etc/alternatives", "/etc/ld.so.cache", "/etc/ld.so.conf",
-           "/etc/ld.so.conf.d", "/etc/localtime", "/etc/ssl/certs")
+#: The host's system folders the kernel may read: programs, libraries and shared data,
+#: not the rest of ``/usr`` (a checkout in ``/usr/src``, ``/usr/local``'s own folders).
+_SYSTEM = ("/usr/bin", "/usr/sbin", "/usr/lib", "/usr/lib32", "/usr/lib64", "/usr/libx32",
+           "/usr/libexec", "/usr/share", "/etc/alternatives", "/etc/ld.so.cache",
+           "/etc/ld.so.conf", "/etc/ld.so.conf.d", "/etc/localtime", "/etc/ssl/certs")
+
+#: What the kernel reads of a Python prefix (an installation or a virtual environment).
+_PREFIX_PARTS = ("bin", "lib", "lib64", "lib32", "share", "pyvenv.cfg")
 
 
 def package_directory() -> Path:
@@ -177,21 +182,47 @@ def _ancestors(paths: Sequence[Path]) -> list[Path]:
 def _python_roots() -> list[Path]:
     """The Python installation and environment the kernel runs from, and nothing more.
 
-    ``sys.prefix`` (a virtual environment), ``sys.base_prefix`` (the interpreter's
-    installation) and every ``site-packages`` folder on ``sys.path`` outside both.
-    The package's own source folder is not among them: the staged copy replaces it.
+    Of ``sys.prefix`` (a virtual environment), ``sys.base_prefix`` (the interpreter's
+    installation) and the exec prefixes, only :data:`_PREFIX_PARTS` (a prefix such as
+    ``/usr/local`` holds much else); and every ``site-packages`` folder on
+    ``sys.path`` outside them.  Folders the system binds already, and folders inside
+    another root, are left out.  The package's own source folder is not among them:
+    the staged copy replaces it.
     """
-    roots = {Path(p).resolve() for p in (sys.prefix, sys.base_prefix, sys.exec_prefix,
-                                         sys.base_exec_prefix)}
+    roots: set[Path] = set()
+    for prefix in {Path(p) for p in (sys.prefix, sys.base_prefix, sys.exec_prefix,
+                                     sys.base_exec_prefix)}:
+        roots.update((prefix / part).resolve() for part in _PREFIX_PARTS
+                     if (prefix / part).exists())
     for entry in sys.path:
         path = Path(entry).resolve() if entry else None
-        if path is not None and path.is_dir() and \
-                path.name in ("site-packages", "dist-packages") and \
-                not any(path.is_relative_to(r) for r in roots):
+        if path is not None and path.is_dir() and path.name in ("site-packages",
+                                                               "dist-packages"):
             roots.add(path)
-    # a root inside another root is covered by it; /usr is bound as a system folder
-    kept = sorted(r for r in roots if not any(r != o and r.is_relative_to(o) for o in roots))
-    return [r for r in kept if not r.is_relative_to("/usr")]
+    system = [Path(name).resolve() for name in _SYSTEM if Path(name).exists()]
+    return sorted(r for r in roots if not any(r.is_relative_to(o) for o in system) and
+                  not any(r != o and r.is_relative_to(o) for o in roots))
+
+
+def _prefix_links() -> list[tuple[Path, str]]:
+    """The prefix parts that are symbolic links (a venv's ``lib64 -> lib``), to remake."""
+    links = {}
+    for prefix in {Path(p) for p in (sys.prefix, sys.base_prefix)}:
+        for part in _PREFIX_PARTS:
+            if (prefix / part).is_symlink():
+                links[prefix / part] = os.readlink(prefix / part)
+    return sorted(links.items())
+
+
+def _private_folders() -> list[Path]:
+    """What the kernel must never see, wherever it lies: the instructor's package
+    (:func:`instructor_directories`) and the checkout the package runs from, if it
+    runs from one (``<checkout>/src/adaptive_audit``, editable)."""
+    private = list(instructor_directories())
+    checkout = package_directory().parent.parent
+    if package_directory().parent.name == "src" and (checkout / "pyproject.toml").is_file():
+        private.append(checkout)
+    return private
 
 
 def kernel_command(argv: Sequence[str], *, stage: Path | None, runtime: Path | None,
@@ -227,9 +258,6 @@ def kernel_command(argv: Sequence[str], *, stage: Path | None, runtime: Path | N
         binds.append(("--ro-bind", runtime.resolve(), runtime.resolve()))
     if stage is not None:
         binds.append(("--ro-bind", stage.resolve(), package_directory()))
-    # the instructor's package, where an environment the kernel reads holds it
-    masks = [folder for folder in instructor_directories()
-             if any(folder.is_relative_to(root) for root in _python_roots())]
     # an empty root, and the writable tmpfs first: what is bound below it stays visible
     command = [_bwrap() or "bwrap", "--size", str(1024 * 1024), "--tmpfs", "/",
                "--size", str(tmpfs_mb * 1024 * 1024), "--perms", "1777", "--tmpfs", KERNEL_HOME]
@@ -240,15 +268,30 @@ def kernel_command(argv: Sequence[str], *, stage: Path | None, runtime: Path | N
             command += ["--symlink", os.readlink(link), str(link)]
         elif link.is_dir():
             binds.append(("--ro-bind", link, link))
-    # bubblewrap makes missing parents mode 0700 as root: make them readable first
-    for folder in _ancestors([target for _, _, target in binds]):
+    # the private folders, where a bound folder holds them: an empty read-only tmpfs,
+    # over which what is bound deeper (an environment or the stage in a checkout) is
+    # bound again
+    targets = [target for _, _, target in binds]
+    masks = [folder for folder in _private_folders()
+             if any(folder.is_relative_to(t) for t in targets)]
+    # parents before children: a mask before what is bound inside it; bubblewrap makes
+    # missing parents mode 0700 as root, so make them readable first
+    steps: list[tuple[int, int, list[str]]] = []
+    for folder in _ancestors(targets):
         if folder != Path(KERNEL_HOME):
-            command += ["--perms", "0755", "--dir", str(folder)]
-    for option, source, target in binds:
-        command += [option, str(source), str(target)]
+            steps.append((len(folder.parts), 1, ["--perms", "0755", "--dir", str(folder)]))
     for folder in masks:
-        command += ["--size", str(1024 * 1024), "--tmpfs", str(folder), "--remount-ro",
-                    str(folder)]
+        steps.append((len(folder.parts), 0, ["--size", str(1024 * 1024), "--perms", "0755",
+                                             "--tmpfs", str(folder)]))
+    for option, source, target in binds:
+        steps.append((len(target.parts), 2, [option, str(source), str(target)]))
+    for _, _, words in sorted(steps, key=lambda step: step[:2]):
+        command += words
+    for link, target in _prefix_links():
+        if link not in targets:
+            command += ["--symlink", target, str(link)]
+    for folder in masks:
+        command += ["--remount-ro", str(folder)]
     # the root's folders belong to the kernel's uid in a user namespace: make it read-only
     command += ["--dev", "/dev", "--proc", "/proc", "--remount-ro", "/",
                 "--unshare-pid", "--unshare-ipc", "--unshare-uts", "--unshare-cgroup-try",

@@ -65,6 +65,10 @@ def _kernel_manager_class() -> type:
 
         wrapper: ClassVar[list[str]] = []
         kernel_uid: int | None = None
+        #: Set when a message from the kernel was not JSON: the notebook replaced what
+        #: its kernel sends with (``json.dumps`` patched, say), so nothing it sends
+        #: after that can be trusted to arrive.
+        tampered = False
 
         def format_kernel_cmd(self, extra_arguments: list[str] | None = None) -> list[str]:
             command = super().format_kernel_cmd(extra_arguments)
@@ -76,6 +80,16 @@ def _kernel_manager_class() -> type:
         def client(self, **kwargs: Any) -> Any:
             kc = super().client(**kwargs)
             kc.context.setsockopt(zmq.MAXMSGSIZE, MAX_MESSAGE_BYTES)
+            unpack, manager = kc.session.unpack, self
+
+            def checked_unpack(data: Any) -> Any:
+                try:
+                    return unpack(data)
+                except Exception:
+                    manager.tampered = True
+                    raise
+
+            kc.session.unpack = checked_unpack
             return kc
 
     return SandboxedKernelManager
@@ -227,6 +241,10 @@ def run(job: Path) -> dict[str, Any]:
             status, message = "extraction-failed", "the answers could not be read back"
         else:
             answers_text = _call_functions(answers_text, request, job, cgroup)
+    if manager.tampered and (status != "executed" or answers_text is None):
+        status, message = "extraction-failed", (
+            "the notebook broke its kernel's messages to the grader (a message that is not "
+            "JSON: json.dumps or json.loads replaced?), so its answers could not be read back")
     oom = cgroup.oom_kills() if cgroup is not None else 0
     if (watchdog is not None and watchdog.fired) or oom or memory_errors:
         status, message = "memory", f"the notebook used more than {limits.memory_mb} MiB"
