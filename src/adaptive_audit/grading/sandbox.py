@@ -8,22 +8,27 @@ Two layers, so that the process that judges never shares the kernel's sandbox:
   job folder the kernel cannot see.
 * The **kernel** (the student's code) runs inside a second bubblewrap within that
   namespace (:func:`kernel_command`), sharing only its loopback, over which the
-  worker's Jupyter client talks to it.  Its file system is a *whitelist*: the system's
-  ``/usr``, the Python installation and environment read-only, the student-facing
+  worker's Jupyter client talks to it.  Its file system is a *whitelist*: the program,
+  library and shared-data folders of ``/usr`` (:data:`_SYSTEM`), the ``bin``, ``lib``
+  and ``share`` of the Python installation and environment, read-only, with the
+  instructor's package and the checkout covered wherever these hold them, the student-facing
   copy of this package (:func:`stage_student_package`: no public checks, no hidden
   checks, no grader) in place of the installed one, the job's connection file
   read-only, and a size-capped tmpfs as its home, working folder and ``/tmp``.
   Nothing else of the host exists in it: not the checkout, the instructor's material,
   the submissions or the output, whether anyone remembered to hide them or not.
   It has its own PID, IPC, UTS and cgroup namespaces (it cannot see or signal the
-  worker), a new session keyring, the seccomp filter of
+  worker), a new session keyring (so no key of the grader's), the seccomp filter of
   :mod:`~adaptive_audit.grading.syscalls` (no key calls, no ptrace, no mounts or new
   namespaces), no capabilities, ``no_new_privs``, a cleared environment, and a user that
   is not root: when the grader runs as root, the kernel runs as a dedicated
   unprivileged uid per job slot (:data:`KERNEL_UID_BASE` + slot) through ``setpriv``;
   otherwise as the grader's own uid in a new user namespace.
 
-Resource limits are in :mod:`~adaptive_audit.grading.confine`.  Where bubblewrap cannot
+The call processes (:mod:`~adaptive_audit.grading.calls`) run in the same sandbox,
+without a connection file, and for an answer to implement with the helpers-only
+package (:func:`helper_stage`).  Resource limits are in
+:mod:`~adaptive_audit.grading.confine`.  Where bubblewrap cannot
 run, :func:`sandbox_available` says why and the grader runs without it (and says so).
 """
 
