@@ -70,7 +70,8 @@ limits = json.loads(sys.argv[3])
 settings = GradeSettings(jobs=2, timeout=limits["timeout"], cell_timeout=limits["cell_timeout"],
                          memory_mb=limits["memory_mb"], processes=limits["processes"],
                          tmpfs_mb=limits["tmpfs_mb"], pdf=True)
-run = grade_submissions(sys.argv[1], sys.argv[2], settings)
+run = grade_submissions(sys.argv[1], sys.argv[2], settings,
+                        scheduler=sys.argv[5] if len(sys.argv) > 5 else None)
 status = Path("/proc/self/status").read_text()
 peak = next(int(l.split()[1]) for l in status.splitlines() if l.startswith("VmHWM"))
 payload = ctypes.create_string_buffer(64)
@@ -129,9 +130,9 @@ def _build(base: Path) -> tuple[Path, Path, dict]:
     return subs, out, attacks
 
 
-def _grade(subs: Path, out: Path, as_user: int | None) -> dict:
+def _grade(subs: Path, out: Path, as_user: int | None, scheduler: str | None = None) -> dict:
     command = [sys.executable, "-c", _RUNNER, str(subs), str(out), json.dumps(LIMITS),
-               PLANTED_KEY]
+               PLANTED_KEY, *([scheduler] if scheduler else [])]
     environment = {**os.environ, SECRET_NAME: SECRET_VALUE}
     if as_user is not None:
         assert as_user == NOBODY
@@ -294,3 +295,37 @@ def test_gradebook_cells_cannot_be_formulas(graded):
         for cell in row:
             assert not cell.startswith(("=", "+", "-", "@")), cell
     assert spreadsheet_text("=1+1") == "'=1+1" and spreadsheet_text("ok") == "ok"
+
+
+#: The attacks of the third pass, graded again on a Dask cluster (``local:2``): the
+#: same jobs run in the cluster's worker processes, with their own staged package.
+ON_DASK = ("keyrings.ipynb", "syscalls.ipynb", "library_unwatched.ipynb",
+           "library_copied.ipynb", "hidden_inputs.ipynb", "png_bomb.ipynb",
+           "break_messaging.ipynb", "read_secrets.ipynb")
+
+
+@pytest.mark.xdist_group("security-dask")
+def test_the_attacks_hold_on_a_dask_cluster(tmp_path):
+    available, why = sandbox_available()
+    if not available:
+        if IN_CI:
+            pytest.fail(f"the sandbox is required in CI: {why}")
+        pytest.skip(f"no sandbox here: {why}")
+    subs, out = tmp_path / "submissions", tmp_path / "out"
+    subs.mkdir()
+    attacks = {name: attack for name, attack in corpus(str(ROOT), str(subs), str(out)).items()
+               if name in ON_DASK}
+    assert len(attacks) == len(ON_DASK)
+    for name, attack in attacks.items():
+        (subs / name).write_text(attack.files["x"], encoding="utf-8")
+    (subs / "good.ipynb").write_text(notebook(GOOD_P2), encoding="utf-8")
+    info = _grade(subs, out, None, scheduler="local:2")
+    rows = _rows(out)
+    assert float(rows["good.ipynb"]["score"]) == 7, rows["good.ipynb"]
+    for name, attack in attacks.items():
+        allowed = attack.status if isinstance(attack.status, tuple) else (attack.status,)
+        assert rows[name]["status"] in allowed and float(rows[name]["score"]) == 0, rows[name]
+    for path in (out / "results").glob("*.json"):
+        assert "ESCAPED" not in path.read_text(), path.name
+    assert info["payload"] == "planted-payload" and not info["probe_key_left"], info
+    assert info["peak_kib"] / 1024 < GRADER_PEAK_MB, info
