@@ -119,3 +119,22 @@ def test_the_helpers_a_student_may_call_still_work_there(tmp_path):
                     environment=environment)
     (result,) = outputs["c"]
     assert result["status"] == "ok" and "library" not in result, outputs
+
+
+def test_a_call_over_the_memory_limit_is_stopped_and_reported():
+    """Where no cgroup caps it, the worker watches each call process's tree as it
+    watches a kernel's: a child holding 400 MB against a 200 MB limit is stopped."""
+    source = """
+import subprocess, sys
+def hog(x):
+    code = ("import time; b = bytearray(400 << 20); b[::4096] = b'x' * len(b[::4096]); "
+            "time.sleep(30)")
+    subprocess.run([sys.executable, "-c", code])
+    return x
+"""
+    report: dict = {}
+    outputs = call_function_answer(_exported(source, "hog"), {"c": [[1.0]]}, set(),
+                                   implement=False, root="", argv=[], extraction=EXTRACTION,
+                                   seconds=60.0, memory_limit=200 << 20, report=report)
+    assert report.get("over_memory") is True
+    assert outputs["c"][0]["status"] == "error", outputs

@@ -45,6 +45,8 @@ import time
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from adaptive_audit.grading.confine import WATCH_INTERVAL, tree_memory
+
 __all__ = ["call_answers", "RUNNER", "MAX_REPLY_BYTES"]
 
 #: Largest reply a call process may send for one round [bytes].
@@ -122,8 +124,8 @@ class _CallProcess:
     """One call process and its two rounds, each within ``seconds``."""
 
     def __init__(self, argv: Sequence[str], environment: Mapping[str, str] | None,
-                 seconds: float) -> None:
-        self.seconds = seconds
+                 seconds: float, memory_limit: int | None = None) -> None:
+        self.seconds, self.memory_limit, self.over_memory = seconds, memory_limit, False
         self.process = subprocess.Popen(argv, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                         stderr=subprocess.DEVNULL, start_new_session=True,
                                         env=dict(environment) if environment else None)
@@ -142,8 +144,13 @@ class _CallProcess:
             left = deadline - time.monotonic()
             if left <= 0 or len(received) > MAX_REPLY_BYTES:
                 return None
+            # where no cgroup counts the process tree's memory, the worker does
+            if self.memory_limit is not None and \
+                    tree_memory(self.process.pid) > self.memory_limit:
+                self.over_memory = True
+                return None
             ready, writable, _ = select.select([reading], [writing] if data else [], [],
-                                               left)
+                                               min(left, WATCH_INTERVAL))
             if writable:
                 try:
                     sent = os.write(writing, data[:65536])
@@ -191,15 +198,21 @@ def _outputs(reply: dict[str, Any] | None, calls: Mapping[str, Sequence[Any]], s
 def call_function_answer(exported: dict[str, Any], calls: Mapping[str, Sequence[Any]],
                          hidden: set[str], *, implement: bool, root: str,
                          argv: Sequence[str], extraction: str, seconds: float,
-                         environment: Mapping[str, str] | None = None) -> dict[str, Any]:
+                         environment: Mapping[str, str] | None = None,
+                         memory_limit: int | None = None, report: dict[str, Any] | None = None
+                         ) -> dict[str, Any]:
     """One exported function's results on ``calls`` (``{check id: [arguments, ...]}``),
-    public checks first, then the ``hidden`` ones, in a call process ``argv``."""
+    public checks first, then the ``hidden`` ones, in a call process ``argv``.
+
+    With ``memory_limit`` [bytes], the process tree is stopped above it and
+    ``report["over_memory"]`` set (where no cgroup caps it)."""
     public = {c: i for c, i in calls.items() if c not in hidden}
     secret = {c: i for c, i in calls.items() if c in hidden}
     if not isinstance(exported.get("pickle"), str):
         why = f"the function could not be copied out of the notebook ({exported.get('why')})"
         return _failed(calls, str(why)[:300])
-    process = _CallProcess([*argv, sys.executable, "-c", RUNNER], environment, seconds)
+    process = _CallProcess([*argv, sys.executable, "-c", RUNNER], environment, seconds,
+                           memory_limit)
     try:
         outputs = _outputs(process.exchange({
             "extraction": extraction, "pickle": exported["pickle"], "implement": implement,
@@ -209,18 +222,23 @@ def call_function_answer(exported: dict[str, Any], calls: Mapping[str, Sequence[
                        if secret else {})
     finally:
         process.stop()
+        if report is not None and process.over_memory:
+            report["over_memory"] = True
     return outputs
 
 
 def call_answers(data: Any, requests: Mapping[str, Mapping[str, Any]], *,
                  argv_for: Any, extraction: str, seconds: float,
-                 environment: Mapping[str, str] | None = None) -> Any:
+                 environment: Mapping[str, str] | None = None,
+                 memory_limit: int | None = None, report: dict[str, Any] | None = None
+                 ) -> Any:
     """``data`` (the kernel's answers) with each exported function replaced by its
     results (``{"type": "function", "value": {check id: results}}``).
 
     ``argv_for(implement)`` is the command prefix of a call process: the sandbox with
     the helpers-only package for an answer to implement, the student's package
     otherwise.  Entries that are not exported functions are left for the schema.
+    ``memory_limit`` and ``report`` are :func:`call_function_answer`'s.
     """
     if not isinstance(data, dict):
         return data
@@ -241,5 +259,6 @@ def call_answers(data: Any, requests: Mapping[str, Mapping[str, Any]], *,
             slot[name] = {"status": "ok", "type": "function", "value": call_function_answer(
                 entry, calls, hidden, implement=implement,
                 root=str(request.get("library_root") or ""), argv=argv_for(implement),
-                extraction=extraction, seconds=seconds, environment=environment)}
+                extraction=extraction, seconds=seconds, environment=environment,
+                memory_limit=memory_limit, report=report)}
     return data

@@ -60,6 +60,8 @@ STAGE_EXCLUDES = ("exercises/public", "exercises/handout", "grading")
 
 #: The kernel's home, working folder and temporary folder (a tmpfs).
 KERNEL_HOME = "/tmp"
+#: Size of the kernel's ``/dev/shm`` [MiB] (a tmpfs of its own, beside the home's).
+SHM_MB = 64
 
 #: Environment variables passed through to the kernel, where set: the OpenBLAS
 #: settings some processors here need (see the machine notes), and the locale.
@@ -298,7 +300,11 @@ def kernel_command(argv: Sequence[str], *, stage: Path | None, runtime: Path | N
     for folder in masks:
         command += ["--remount-ro", str(folder)]
     # the root's folders belong to the kernel's uid in a user namespace: make it read-only
-    command += ["--dev", "/dev", "--proc", "/proc", "--remount-ro", "/",
+    # /dev with its own small /dev/shm (POSIX semaphores and shared memory), and no
+    # other writable place: bubblewrap's /dev is a tmpfs of half the machine's memory
+    command += ["--dev", "/dev", "--size", str(SHM_MB * 1024 * 1024), "--perms", "1777",
+                "--tmpfs", "/dev/shm", "--remount-ro", "/dev",
+                "--proc", "/proc", "--remount-ro", "/",
                 "--unshare-pid", "--unshare-ipc", "--unshare-uts", "--unshare-cgroup-try",
                 "--die-with-parent", "--new-session", "--clearenv", "--chdir", KERNEL_HOME,
                 "--seccomp", str(SECCOMP_FD)]

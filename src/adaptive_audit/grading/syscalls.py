@@ -15,6 +15,8 @@ and makes these fail with ``EPERM``:
   ``open_tree``, ...), and ``clone`` with any ``CLONE_NEW*`` flag; ``clone3``, whose
   flags a filter cannot read, fails with ``ENOSYS`` so the C library falls back to
   ``clone``.
+* **memory no limit sees**: ``memfd_create``, ``memfd_secret`` (anonymous files: not
+  in a size-capped tmpfs, not in a process's resident set until mapped).
 * **kernel interfaces a notebook has no use for**: ``bpf``, ``perf_event_open``,
   ``userfaultfd``, ``io_uring_*``, ``personality``, ``kexec_*``, module loading,
   ``reboot``, ``swapon``/``swapoff``, ``acct``, clock setting, ``quotactl``,
@@ -48,6 +50,8 @@ REFUSED = (
     "settimeofday", "clock_settime", "clock_adjtime", "adjtimex", "quotactl",
     "open_by_handle_at", "name_to_handle_at", "syslog", "ioperm", "iopl", "lookup_dcookie",
     "uselib", "vhangup",
+    # memory outside every file-size and tmpfs limit (a memfd is no file of a tmpfs)
+    "memfd_create", "memfd_secret",
 )
 
 #: The ``CLONE_NEW*`` flags: a ``clone`` with any of them is refused.

@@ -232,6 +232,7 @@ def run(job: Path) -> dict[str, Any]:
     extraction = notebook.cells.pop()  # the extraction cell is not the student's
     figures, truncated = _trim(notebook)
     answers_text = None
+    calls: dict[str, Any] = {}  # what the call processes report (over_memory)
     if status == "executed" and not memory_errors:
         for output in extraction.get("outputs", []):
             data = output.get("data") or {}
@@ -240,13 +241,14 @@ def run(job: Path) -> dict[str, Any]:
         if answers_text is None:
             status, message = "extraction-failed", "the answers could not be read back"
         else:
-            answers_text = _call_functions(answers_text, request, job, cgroup)
+            answers_text = _call_functions(answers_text, request, job, cgroup, calls)
     if manager.tampered and (status != "executed" or answers_text is None):
         status, message = "extraction-failed", (
             "the notebook broke its kernel's messages to the grader (a message that is not "
             "JSON: json.dumps or json.loads replaced?), so its answers could not be read back")
     oom = cgroup.oom_kills() if cgroup is not None else 0
-    if (watchdog is not None and watchdog.fired) or oom or memory_errors:
+    if (watchdog is not None and watchdog.fired) or oom or memory_errors or \
+            calls.get("over_memory"):
         status, message = "memory", f"the notebook used more than {limits.memory_mb} MiB"
         answers_text = None
     return {"status": status, "message": message, "cell_errors": errors[:50],
@@ -255,10 +257,11 @@ def run(job: Path) -> dict[str, Any]:
 
 
 def _call_functions(answers_text: str, request: dict[str, Any], job: Path,
-                    cgroup: Any) -> str:
+                    cgroup: Any, report: dict[str, Any]) -> str:
     """The kernel's answers with every function called on its checks' inputs, each in
     a call process of its own (:mod:`~adaptive_audit.grading.calls`), once the kernel
-    and everything it started are gone."""
+    and everything it started are gone.  Without a cgroup, each call process's tree
+    is watched as the kernel's is (``report["over_memory"]``)."""
     from adaptive_audit.grading.calls import call_answers
 
     try:
@@ -277,8 +280,11 @@ def _call_functions(answers_text: str, request: dict[str, Any], job: Path,
     def argv_for(implement: bool) -> list[str]:
         return [*confining, *wrappers.get("helpers" if implement else "library", [])]
 
+    watched = cgroup is None and request["sandboxed"]
     data = call_answers(data, request["problems"], argv_for=argv_for,
-                        extraction=request["extraction"], seconds=request["cell_timeout"])
+                        extraction=request["extraction"], seconds=request["cell_timeout"],
+                        memory_limit=request["limits"]["memory_mb"] * 1024 * 1024
+                        if watched else None, report=report)
     return json.dumps(data)
 
 
