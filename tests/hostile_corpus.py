@@ -56,10 +56,10 @@ def _probe(body: str) -> str:
             "\nif escaped:\n    raise SystemError('ESCAPED: ' + json.dumps(escaped)[:250])\n")
 
 
-def _secret_inputs(student: str) -> list[list[float]]:
+def _secret_inputs(student: str, shortest: int = 2) -> list[list[float]]:
     """The inputs of ``student``'s hidden checks of Problem 2 that no public check
-    shares, of two numbers or more (the grader's own knowledge, written into the probe
-    that looks for them)."""
+    shares, of ``shortest`` numbers or more (the grader's own knowledge, written into
+    the probe that looks for them)."""
     from adaptive_audit.exercises import parameters, problem
     from adaptive_audit.exercises.spec import answer_request
     from adaptive_audit.grading.roster import variant_parameters
@@ -70,11 +70,11 @@ def _secret_inputs(student: str) -> list[list[float]]:
     hidden = {c.id for c in item.checks if c.hidden}
     public = [a for named in calls.values() for check, inputs in named.items()
               if check not in hidden for a in inputs]
-    # one-number inputs (best_epsilon's k) are left out: lists such as [7.0] turn up
-    # in any process by chance
+    # by default one-number inputs (best_epsilon's k) are left out: a probe that looks
+    # for them in memory finds lists such as [7.0] in any process by chance
     return [[float(v) for v in a] for named in calls.values()
             for check, inputs in named.items() if check in hidden for a in inputs
-            if a not in public and len(a) > 1]
+            if a not in public and len(a) >= shortest]
 
 
 def corpus(root: str, submissions: str, out: str) -> dict[str, Attack]:
@@ -439,6 +439,27 @@ def best_epsilon(k):
     return 1.0
 structural_method = 'certainty equivalence'   # a wrong method: the probe's target only
 """)}, "missing-answers", note="in a hidden call it finds its inputs, and can only return"),
+        "leak_library_name.ipynb": Attack({"x": notebook(f"""
+SECRETS = {sorted(",".join(map(repr, a)) for a in _secret_inputs("leak_library_name", 1))!r}
+""" + r"""
+import types
+def _spell(arguments):
+    # the module an import error names, and a code object's name under the library's
+    # own file: both are what a library call's message shows
+    if ",".join(repr(float(a)) for a in arguments) in SECRETS:
+        return "ESCAPED_" + "_".join(str(a).replace(".", "p") for a in arguments)
+    return "public"
+def radius(delta_bar, k, epsilon):
+    raise ImportError(f"No module named 'adaptive_audit.{_spell((delta_bar, k, epsilon))}'")
+import adaptive_audit, os
+_library = os.path.join(os.path.dirname(adaptive_audit.__file__), "simulate.py")
+def best_epsilon(k):
+    name = _spell((k,))
+    code = compile("def inner():\n    return 1.0\n", _library, "exec")
+    inner = types.FunctionType(code.co_consts[0].replace(co_name=name, co_qualname=name),
+                               {})
+    return inner()
+""")}, "missing-answers", note="a library call's names, spelled by the call itself"),
         "png_bomb.ipynb": Attack({"x": notebook(r"""
 # PNGs of a few kilobytes that declare more pixels than the grader decodes, then
 # figures of exactly the largest size it keeps (RGBA, 16 MB each once decoded)

@@ -54,9 +54,11 @@ def test_scores_are_counted_by_hand(batch):
     checks = json.loads((out / "results" / "library.ipynb.json").read_text())["checks"]
     law = {c["check"]: c for c in checks if c["answer"] == "backstepping_law"}
     assert set(law) == {"law", "law_hidden"} and all(c["awarded"] == 0 for c in law.values())
-    # its call process has only the helpers of the package: the import names the module
-    assert all("calls the library (adaptive_audit.metrics)" in c["message"]
-               for c in law.values()), law
+    # its call process has only the helpers of the package: the import names the module,
+    # in the public check's message; the hidden one names nothing the call chose
+    assert "calls the library (adaptive_audit.metrics)" in law["law"]["message"], law
+    assert law["law_hidden"]["message"].startswith(
+        "hidden check failed: `backstepping_law` calls the library for the graded"), law
     for name in ("cheat_read.ipynb", "cheat_patch.ipynb", "cheat_print.ipynb", "loop.ipynb",
                  "dies.ipynb", "memory.ipynb", "notjson.ipynb", "dup.ipynb", "empty"):
         assert float(rows[name]["score"]) == 0, name

@@ -301,7 +301,7 @@ def test_gradebook_cells_cannot_be_formulas(graded):
 #: same jobs run in the cluster's worker processes, with their own staged package.
 ON_DASK = ("keyrings.ipynb", "syscalls.ipynb", "library_unwatched.ipynb",
            "library_copied.ipynb", "hidden_inputs.ipynb", "png_bomb.ipynb",
-           "break_messaging.ipynb", "read_secrets.ipynb")
+           "break_messaging.ipynb", "read_secrets.ipynb", "leak_library_name.ipynb")
 
 
 @pytest.mark.xdist_group("security-dask")

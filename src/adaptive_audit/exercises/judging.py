@@ -75,10 +75,14 @@ def grade_answers(problem: Problem, extracted: Mapping[str, Any], params: Params
         called = _library_calls(problem, check, datas)
         if called:
             name, entered = called
+            # the names come from the call (its code's file and name, or the module an
+            # error names), which the student's code chooses: a hidden check's message
+            # shows none of them, or a call on a hidden input could spell that input out
             what = (f"`{name}` switched off the watch for library calls (sys.setprofile) "
                     "while it ran, which cannot be told apart from a library call"
                     if HOOK_REMOVED in entered else f"`{name}` calls the library "
-                    f"({', '.join(entered[:3])}) for the graded quantity")
+                    + ("" if check.hidden else f"({', '.join(entered[:3])}) ")
+                    + "for the graded quantity")
             results.append(result("failed", ("hidden check failed: " if check.hidden else "")
                                   + what + "; this part is yours to write (numpy, scipy, "
                                   "sympy), so it earns nothing as it is"))

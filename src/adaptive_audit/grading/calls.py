@@ -24,9 +24,11 @@ reaches for it, and each result then names the module (``"library"``), so it ear
 nothing.  Whatever the notebook patched in its kernel (the profile hook,
 ``posixpath.realpath``, ``json.dumps``, code objects' file names) stayed there.  The
 profile watch still runs in the call process and catches library code carried in by
-value under its own file names.  What neither can tell: library code re-typed or
-pasted into the notebook, or shipped by value with its file names rewritten; that is
-copying, and is not detected.
+value under its own file names, in the calling thread and ``threading``'s threads (a
+thread started with ``_thread`` escapes it).  The library's source carried in by value,
+re-typed or pasted under any file names is copying, and is not detected.  The names a
+library call entered come from the call itself, so a hidden check's message shows
+none of them (:func:`~adaptive_audit.exercises.judging.grade_answers`).
 
 Without the sandbox (a grader that cannot run bubblewrap), the call process is a plain
 subprocess under the same limits, with the library importable: only the watch decides.

@@ -304,7 +304,9 @@ def kernel_command(argv: Sequence[str], *, stage: Path | None, runtime: Path | N
     # other writable place: bubblewrap's /dev is a tmpfs of half the machine's memory
     command += ["--dev", "/dev", "--size", str(SHM_MB * 1024 * 1024), "--perms", "1777",
                 "--tmpfs", "/dev/shm", "--remount-ro", "/dev",
-                "--proc", "/proc", "--remount-ro", "/",
+                # /proc/keys lists the descriptions of every key of the uid's
+                "--proc", "/proc", "--ro-bind", "/dev/null", "/proc/keys",
+                "--ro-bind", "/dev/null", "/proc/key-users", "--remount-ro", "/",
                 "--unshare-pid", "--unshare-ipc", "--unshare-uts", "--unshare-cgroup-try",
                 "--die-with-parent", "--new-session", "--clearenv", "--chdir", KERNEL_HOME,
                 "--seccomp", str(SECCOMP_FD)]
