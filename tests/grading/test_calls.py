@@ -138,3 +138,12 @@ def hog(x):
                                    seconds=60.0, memory_limit=200 << 20, report=report)
     assert report.get("over_memory") is True
     assert outputs["c"][0]["status"] == "error", outputs
+
+
+def test_a_call_that_closes_the_process_pipes_only_loses_its_own_results():
+    """A function that closes every descriptor of its process (the request and reply
+    pipes among them) ends that process's conversation: its checks fail in time."""
+    source = "import os\ndef f(x):\n    os.closerange(3, 64)\n    return x\n"
+    outputs = _call(_exported(source, "f"), {"a": [[1.0]], "b": [[2.0]]}, {"b"},
+                    seconds=2.0)
+    assert all(outputs[c][0]["status"] == "error" for c in ("a", "b")), outputs

@@ -155,12 +155,11 @@ class _CallProcess:
                                                min(left, WATCH_INTERVAL))
             if writable:
                 try:
-                    sent = os.write(writing, data[:65536])
-                except (BrokenPipeError, BlockingIOError):
-                    sent = len(data) if not data else 0
-                    if self.process.poll() is not None:
-                        data = b""
-                data = data[sent:]
+                    data = data[os.write(writing, data[:65536]):]
+                except BlockingIOError:
+                    pass
+                except BrokenPipeError:  # it closed its input: read what it still sends
+                    data = b""
             if ready:
                 chunk = os.read(reading, 65536)
                 if not chunk:
