@@ -455,9 +455,15 @@ def test_an_implemented_answer_that_calls_the_library_earns_nothing(function, na
     for check_id in ("sup_public", "sup_hidden"):
         result = results[check_id]
         assert result.status == "failed" and result.awarded == 0, result
-        assert "earns nothing" in result.message and named in result.message, result
+        assert "earns nothing" in result.message, result
+    # the public message names what the call entered; the hidden one names nothing the
+    # call chose (it could spell its hidden inputs there), only a watch switched off
+    assert named in results["sup_public"].message, results["sup_public"]
+    hidden = results["sup_hidden"].message
+    assert hidden.startswith("hidden check failed")
+    assert (named in hidden) == ("switched off" in named), hidden
+    assert "adaptive_audit/" not in hidden, hidden
     assert results["mismatch"].passed  # the expression part is judged as usual
-    assert results["sup_hidden"].message.startswith("hidden check failed")
 
 
 def test_own_code_and_the_student_helpers_are_not_library_calls():

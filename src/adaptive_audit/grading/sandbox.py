@@ -9,8 +9,9 @@ Two layers, so that the process that judges never shares the kernel's sandbox:
 * The **kernel** (the student's code) runs inside a second bubblewrap within that
   namespace (:func:`kernel_command`), sharing only its loopback, over which the
   worker's Jupyter client talks to it.  Its file system is a *whitelist*: the program,
-  library and shared-data folders of ``/usr`` (:data:`_SYSTEM`), the ``bin``, ``lib``
-  and ``share`` of the Python installation and environment, read-only, with the
+  library and shared-data folders of ``/usr`` (:data:`_SYSTEM`), the virtual
+  environment and the ``bin``, ``lib`` and ``share`` of the Python installation,
+  read-only, with the
   instructor's package and the checkout covered wherever these hold them, the student-facing
   copy of this package (:func:`stage_student_package`: no public checks, no hidden
   checks, no grader) in place of the installed one, the job's connection file
@@ -189,16 +190,19 @@ def _ancestors(paths: Sequence[Path]) -> list[Path]:
 def _python_roots() -> list[Path]:
     """The Python installation and environment the kernel runs from, and nothing more.
 
-    Of ``sys.prefix`` (a virtual environment), ``sys.base_prefix`` (the interpreter's
-    installation) and the exec prefixes, only :data:`_PREFIX_PARTS` (a prefix such as
-    ``/usr/local`` holds much else); and every ``site-packages`` folder on
-    ``sys.path`` outside them.  Folders the system binds already, and folders inside
+    ``sys.prefix`` when it is a virtual environment, whole; of ``sys.base_prefix``
+    (the interpreter's installation) and its exec prefix only :data:`_PREFIX_PARTS` (a
+    prefix such as ``/usr/local`` holds much else); and every ``site-packages`` folder
+    on ``sys.path`` outside them.  Folders the system binds already, and folders inside
     another root, are left out.  The package's own source folder is not among them:
     the staged copy replaces it.
     """
-    roots: set[Path] = set()
-    for prefix in {Path(p) for p in (sys.prefix, sys.base_prefix, sys.exec_prefix,
-                                     sys.base_exec_prefix)}:
+    # a virtual environment whole (read-only: the folders made above a part would be
+    # writable where they lie in the kernel's tmpfs); an installation only in parts
+    environments = {Path(p).resolve() for p in (sys.prefix, sys.exec_prefix)} - \
+        {Path(p).resolve() for p in (sys.base_prefix, sys.base_exec_prefix)}
+    roots: set[Path] = set(environments)
+    for prefix in {Path(p) for p in (sys.base_prefix, sys.base_exec_prefix)}:
         roots.update((prefix / part).resolve() for part in _PREFIX_PARTS
                      if (prefix / part).exists())
     for entry in sys.path:
@@ -212,9 +216,10 @@ def _python_roots() -> list[Path]:
 
 
 def _prefix_links() -> list[tuple[Path, str]]:
-    """The prefix parts that are symbolic links (a venv's ``lib64 -> lib``), to remake."""
+    """The installation's prefix parts that are symbolic links (``lib64 -> lib``), to
+    remake (a virtual environment is bound whole, its links with it)."""
     links = {}
-    for prefix in {Path(p) for p in (sys.prefix, sys.base_prefix)}:
+    for prefix in {Path(sys.base_prefix)} - {Path(sys.prefix)}:
         for part in _PREFIX_PARTS:
             if (prefix / part).is_symlink():
                 links[prefix / part] = os.readlink(prefix / part)
