@@ -99,8 +99,8 @@ def test_an_instructor_package_inside_the_environment_is_covered(tmp_path, monke
     covered = [command[i + 1] for i, word in enumerate(command) if word == "--tmpfs"]
     assert str(inside) in covered and str(outside) not in covered
     # after the bind that holds it, and made read-only once everything is bound
-    holder = str(Path(sys.prefix).resolve() / "lib")
-    binds = [i for i, w in enumerate(command) if w == "--ro-bind" and command[i + 2] == holder]
+    binds = [i for i, w in enumerate(command) if w == "--ro-bind" and
+             inside.is_relative_to(command[i + 2])]
     mask = command.index("--tmpfs", binds[0]) if binds else -1
     assert binds and command[mask + 1] == str(inside), command
     assert command[command.index("--remount-ro", mask) + 1] == str(inside)
