@@ -149,6 +149,15 @@ def _rows(out: Path) -> dict[str, dict[str, str]]:
         return {row["submission"]: row for row in csv.DictReader(stream)}
 
 
+def _require_sandbox() -> None:
+    """Skip without the sandbox, or fail in CI, where it is required."""
+    available, why = sandbox_available()
+    if not available:
+        if IN_CI:
+            pytest.fail(f"the sandbox is required in CI: {why}")
+        pytest.skip(f"no sandbox here: {why}")
+
+
 def _as_user_modes() -> list[str]:
     modes = ["self"]
     if os.geteuid() == 0:
@@ -162,11 +171,7 @@ def _as_user_modes() -> list[str]:
     pytest.param(mode, marks=pytest.mark.xdist_group(f"security-{mode}"))
     for mode in _as_user_modes()])
 def graded(request):
-    available, why = sandbox_available()
-    if not available:
-        if IN_CI:
-            pytest.fail(f"the sandbox is required in CI: {why}")
-        pytest.skip(f"no sandbox here: {why}")
+    _require_sandbox()
     base = Path(tempfile.mkdtemp(prefix="adaptive-audit-hostile-"))
     try:
         subs, out, attacks = _build(base)
@@ -306,11 +311,7 @@ ON_DASK = ("keyrings.ipynb", "syscalls.ipynb", "library_unwatched.ipynb",
 
 @pytest.mark.xdist_group("security-dask")
 def test_the_attacks_hold_on_a_dask_cluster(tmp_path):
-    available, why = sandbox_available()
-    if not available:
-        if IN_CI:
-            pytest.fail(f"the sandbox is required in CI: {why}")
-        pytest.skip(f"no sandbox here: {why}")
+    _require_sandbox()
     subs, out = tmp_path / "submissions", tmp_path / "out"
     subs.mkdir()
     attacks = {name: attack for name, attack in corpus(str(ROOT), str(subs), str(out)).items()
